@@ -1,0 +1,175 @@
+//! Blinn's blobby molecules (1982, SPEC §2): F = T − Σ_i T · exp(B_i (r_i² / R_i² − 1)).
+//!
+//! An atom's influence never vanishes, so the bound and the culled enclosure use a cut-off
+//! radius c_i R_i beyond which the atom's term is at most ε T / n (ε = 1e-4): outside every
+//! cut-off ball F ≥ T (1 − ε) > 0, and a culled atom adds its tail [0, ε T / n] (and a bounded
+//! slope) as an interval.
+
+use crate::atoms::{Atom, blob_enclosure, blob_formula};
+use crate::bounds::{Ball, Bounds};
+use crate::error::{ModelError, finite_vec, negative, positive};
+use crate::field::{Enclosure, Field, Formula, formula_enclosure, formula_gradient};
+use crate::model::MAX_POINTS;
+use crate::ray::Ray;
+use glam::DVec3;
+use gse_interval::{Dual, Interval, Real};
+
+/// The fraction of T that all culled atoms together may contribute at most.
+const TAIL_FRACTION: f64 = 1e-4;
+
+/// One atom: centre c_i, radius R_i > 0, blobbiness B_i < 0; plus its cut-off, derived once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlinnAtom {
+    centre: DVec3,
+    radius: f64,
+    blobbiness: f64,
+    /// Set by the owning `BlinnBlobs`: T, the squared cut-off radius, and the tail's bounds.
+    threshold: f64,
+    cutoff_sq: f64,
+    tail_value: f64,
+    tail_slope: f64,
+}
+
+impl BlinnAtom {
+    /// An atom at a finite `centre` with `radius > 0` and `blobbiness < 0`.
+    pub fn new(centre: DVec3, radius: f64, blobbiness: f64) -> Result<BlinnAtom, ModelError> {
+        Ok(BlinnAtom {
+            centre: finite_vec("centre", centre.to_array())?,
+            radius: positive("radius", radius)?,
+            blobbiness: negative("blobbiness", blobbiness)?,
+            threshold: 0.0,
+            cutoff_sq: f64::INFINITY,
+            tail_value: 0.0,
+            tail_slope: 0.0,
+        })
+    }
+
+    /// c_i.
+    pub fn centre_pos(&self) -> DVec3 {
+        self.centre
+    }
+
+    /// R_i.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// B_i.
+    pub fn blobbiness(&self) -> f64 {
+        self.blobbiness
+    }
+
+    /// Chooses the cut-off factor c so that the term beyond c R is ≤ `share` · T and r·e^(B r²/R²)
+    /// is decreasing beyond it (c² ≥ 1 / (2|B|)), then encloses the tail there.
+    fn with_cutoff(mut self, threshold: f64, share: f64) -> BlinnAtom {
+        let b = self.blobbiness;
+        let c2 = (1.0 + share.ln() / b).max(1.0 / (2.0 * -b)).max(1.0) * (1.0 + 1e-9);
+        let c2i = Interval::point(c2);
+        let t = Interval::point(threshold);
+        let tail = t * ((c2i - 1.0) * b).exp();
+        // |D'| ≤ D(cR) · 2|B| c / R · |v| beyond the cut-off (|r'| ≤ |v|).
+        let slope = tail * (-b * 2.0) * c2i.sqrt() / self.radius;
+        self.threshold = threshold;
+        self.cutoff_sq = (c2i * self.radius * self.radius).hi();
+        self.tail_value = tail.hi();
+        self.tail_slope = slope.hi();
+        self
+    }
+}
+
+impl Atom for BlinnAtom {
+    fn centre(&self) -> DVec3 {
+        self.centre
+    }
+    fn cutoff_sq(&self) -> f64 {
+        self.cutoff_sq
+    }
+    fn term<T: Real>(&self, r2: T) -> T {
+        ((r2 / self.radius / self.radius - 1.0) * self.blobbiness).exp() * self.threshold
+    }
+    fn tail(&self, speed: f64) -> Dual<Interval> {
+        let s = (Interval::point(self.tail_slope) * speed).hi();
+        Dual::new(
+            Interval::new(0.0, self.tail_value).unwrap_or(Interval::ENTIRE),
+            Interval::new(-s, s).unwrap_or(Interval::ENTIRE),
+        )
+    }
+}
+
+/// A Blinn molecule: atoms and a threshold T > 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlinnBlobs {
+    atoms: Vec<BlinnAtom>,
+    threshold: f64,
+}
+
+impl BlinnBlobs {
+    /// A molecule of 1 to [`MAX_POINTS`] atoms with threshold `T > 0`.
+    pub fn new(atoms: Vec<BlinnAtom>, threshold: f64) -> Result<BlinnBlobs, ModelError> {
+        if atoms.is_empty() {
+            return Err(ModelError::new(
+                "atoms",
+                "is empty: a molecule needs at least one",
+            ));
+        }
+        if atoms.len() > MAX_POINTS {
+            return Err(ModelError::new(
+                "atoms",
+                format!(
+                    "has {} atoms; at most {MAX_POINTS} are allowed",
+                    atoms.len()
+                ),
+            ));
+        }
+        let threshold = positive("threshold", threshold)?;
+        let share = TAIL_FRACTION / atoms.len() as f64;
+        let atoms = atoms
+            .into_iter()
+            .map(|a| a.with_cutoff(threshold, share))
+            .collect();
+        Ok(BlinnBlobs { atoms, threshold })
+    }
+
+    /// The atoms.
+    pub fn atoms(&self) -> &[BlinnAtom] {
+        &self.atoms
+    }
+
+    /// T.
+    pub fn threshold(&self) -> f64 {
+        self.threshold
+    }
+}
+
+impl Formula for BlinnBlobs {
+    fn eval<T: Real>(&self, x: [T; 3]) -> T {
+        blob_formula(self.threshold, &self.atoms, x)
+    }
+}
+
+impl Field for BlinnBlobs {
+    fn value(&self, x: DVec3) -> f64 {
+        self.eval(x.to_array())
+    }
+    fn gradient(&self, x: DVec3) -> DVec3 {
+        formula_gradient(self, x)
+    }
+    fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        blob_enclosure(self.threshold, &self.atoms, ray, t).centred(self, ray, t)
+    }
+    fn enclose_generic(&self, ray: &Ray, t: Interval) -> Enclosure {
+        formula_enclosure(self, ray, t)
+    }
+    /// The union of the cut-off balls: outside all of them F ≥ T (1 − 1e-4) > 0.
+    fn bounds(&self) -> Option<Bounds> {
+        let balls = self
+            .atoms
+            .iter()
+            .map(|a| Ball {
+                centre: a.centre,
+                radius: a.cutoff_sq.sqrt(),
+            })
+            .collect();
+        Some(Bounds::new(balls))
+    }
+}

@@ -1,0 +1,84 @@
+//! `AnyField`: one of the three kinds of field, dispatched without a virtual call so that the
+//! solver's inner loop stays monomorphic.
+
+use crate::blinn::BlinnBlobs;
+use crate::bounds::Bounds;
+use crate::field::{Enclosure, Field};
+use crate::model::GseModel;
+use crate::ray::Ray;
+use crate::soft::SoftObjects;
+use glam::DVec3;
+use gse_interval::Interval;
+
+/// Any field a scene object can be.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnyField {
+    /// A GSE model.
+    Gse(GseModel),
+    /// Blinn's blobby molecule.
+    Blinn(BlinnBlobs),
+    /// Wyvill's soft objects.
+    Soft(SoftObjects),
+}
+
+impl AnyField {
+    /// The field as a trait object.
+    pub fn as_field(&self) -> &dyn Field {
+        match self {
+            AnyField::Gse(m) => m,
+            AnyField::Blinn(m) => m,
+            AnyField::Soft(m) => m,
+        }
+    }
+
+    /// `gse`, `blinn` or `soft`, as in scene files.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            AnyField::Gse(_) => "gse",
+            AnyField::Blinn(_) => "blinn",
+            AnyField::Soft(_) => "soft",
+        }
+    }
+
+    /// How many gravity points or atoms.
+    pub fn len(&self) -> usize {
+        match self {
+            AnyField::Gse(m) => m.points().len(),
+            AnyField::Blinn(m) => m.atoms().len(),
+            AnyField::Soft(m) => m.atoms().len(),
+        }
+    }
+
+    /// Never true: every field has at least one point or atom.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+}
+
+macro_rules! dispatch {
+    ($self:ident, $m:ident => $e:expr) => {
+        match $self {
+            AnyField::Gse($m) => $e,
+            AnyField::Blinn($m) => $e,
+            AnyField::Soft($m) => $e,
+        }
+    };
+}
+
+impl Field for AnyField {
+    fn value(&self, x: DVec3) -> f64 {
+        dispatch!(self, m => m.value(x))
+    }
+    fn gradient(&self, x: DVec3) -> DVec3 {
+        dispatch!(self, m => m.gradient(x))
+    }
+    fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        dispatch!(self, m => m.enclose(ray, t))
+    }
+    fn enclose_generic(&self, ray: &Ray, t: Interval) -> Enclosure {
+        dispatch!(self, m => m.enclose_generic(ray, t))
+    }
+    fn bounds(&self) -> Option<Bounds> {
+        dispatch!(self, m => m.bounds())
+    }
+}

@@ -1,0 +1,149 @@
+//! From a [`Scene`] back to TOML text, through the same `raw` structures that parsing reads, so
+//! that what is written is exactly what is read.
+
+use super::raw::*;
+use super::{LightKind, Scene};
+use crate::model::{BumpFn, ShapeFamily};
+use crate::object::AnyField;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+fn s<T>(v: T) -> Spanned<T> {
+    Spanned::new(0..0, v)
+}
+
+pub fn to_toml(scene: &Scene) -> Result<String, String> {
+    let c = &scene.camera;
+    let camera = RawCamera {
+        position: s(c.position().to_array()),
+        look_at: s(c.look_at().to_array()),
+        up: Some(s(c.up().to_array())),
+        fov: Some(s(c.fov_deg())),
+    };
+    let image = RawImage {
+        width: Some(s(i64::from(scene.image.width()))),
+        height: Some(s(i64::from(scene.image.height()))),
+        background: Some(s(scene.image.background())),
+    };
+    let lights = scene
+        .lights
+        .iter()
+        .map(|l| {
+            let (kind, position, direction) = match l.kind() {
+                LightKind::Point(p) => ("point", Some(s(p.to_array())), None),
+                LightKind::Directional(d) => ("directional", None, Some(s(d.to_array()))),
+            };
+            s(RawLight {
+                kind: s(kind.to_string()),
+                position,
+                direction,
+                colour: Some(s(l.colour())),
+                intensity: Some(s(l.intensity())),
+            })
+        })
+        .collect();
+    let materials: BTreeMap<String, Spanned<RawMaterial>> = scene
+        .materials
+        .iter()
+        .skip(1)
+        .map(|m| {
+            let raw = RawMaterial {
+                colour: Some(s(m.colour())),
+                ambient: Some(s(m.ambient())),
+                diffuse: Some(s(m.diffuse())),
+                specular: Some(s(m.specular())),
+                shininess: Some(s(m.shininess())),
+            };
+            (m.name().to_string(), s(raw))
+        })
+        .collect();
+    let mut raw = RawScene {
+        camera: s(camera),
+        image: Some(image),
+        lights,
+        materials,
+        gse: Vec::new(),
+        blinn: Vec::new(),
+        soft: Vec::new(),
+    };
+    for o in &scene.objects {
+        let material = (o.material != 0).then(|| s(scene.material_of(o).name().to_string()));
+        let name = o.name.clone();
+        match &o.field {
+            AnyField::Gse(m) => {
+                let sh = m.shape();
+                let param =
+                    |f: ShapeFamily| (sh.family() == f).then(|| s(sh.param().unwrap_or(0.0)));
+                let ripple = match m.bump() {
+                    BumpFn::None => None,
+                    BumpFn::Ripple(r) => Some(r),
+                };
+                let points = m
+                    .points()
+                    .iter()
+                    .map(|p| {
+                        s(RawPoint {
+                            position: s(p.position().to_array()),
+                            weight: s(p.weight()),
+                        })
+                    })
+                    .collect();
+                raw.gse.push(s(RawGse {
+                    name,
+                    material,
+                    size: s(m.size()),
+                    shape: Some(s(sh.family().name().to_string())),
+                    k: param(ShapeFamily::InversePower),
+                    a: param(ShapeFamily::Exponential),
+                    s: param(ShapeFamily::Gaussian),
+                    bump: ripple.map(|_| s("ripple".to_string())),
+                    amplitude: ripple.map(|r| s(r.amplitude())),
+                    wavelength: ripple.map(|r| s(r.wavelength())),
+                    phase: ripple.map(|r| s(r.phase())),
+                    points: Some(s(points)),
+                    grid: None,
+                    random: None,
+                }));
+            }
+            AnyField::Blinn(b) => {
+                let atoms = b
+                    .atoms()
+                    .iter()
+                    .map(|a| {
+                        s(RawBlinnAtom {
+                            centre: s(a.centre_pos().to_array()),
+                            radius: s(a.radius()),
+                            blobbiness: s(a.blobbiness()),
+                        })
+                    })
+                    .collect();
+                raw.blinn.push(s(RawBlinn {
+                    name,
+                    material,
+                    threshold: s(b.threshold()),
+                    atoms: s(atoms),
+                }));
+            }
+            AnyField::Soft(b) => {
+                let atoms = b
+                    .atoms()
+                    .iter()
+                    .map(|a| {
+                        s(RawSoftAtom {
+                            centre: s(a.centre_pos().to_array()),
+                            radius: s(a.radius()),
+                            strength: s(a.strength()),
+                        })
+                    })
+                    .collect();
+                raw.soft.push(s(RawSoft {
+                    name,
+                    material,
+                    threshold: Some(s(b.threshold())),
+                    atoms: s(atoms),
+                }));
+            }
+        }
+    }
+    toml::to_string(&raw).map_err(|e| e.to_string())
+}

@@ -1,0 +1,163 @@
+//! Wyvill's soft objects (1986, SPEC §2): F = T − Σ_i s_i · C(r_i² / R_i²), with
+//! C(q) = 1 − 4/9 q³ + 17/9 q² − 22/9 q for q < 1 and 0 beyond.
+//!
+//! C has compact support, so an atom whose ball the segment misses contributes exactly 0 and is
+//! skipped, and the union of the balls bounds the surface (outside it F = T > 0). C and C' both
+//! vanish at q = 1, so C(min(q, 1)) is the same function, written without a branch.
+
+use crate::atoms::{Atom, blob_enclosure, blob_formula};
+use crate::bounds::{Ball, Bounds};
+use crate::error::{ModelError, finite, finite_vec, positive};
+use crate::field::{Enclosure, Field, Formula, formula_enclosure, formula_gradient};
+use crate::model::MAX_POINTS;
+use crate::ray::Ray;
+use glam::DVec3;
+use gse_interval::{Dual, Interval, Real};
+
+/// One soft object: centre c_i, radius of influence R_i > 0, strength s_i (any sign).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoftAtom {
+    centre: DVec3,
+    radius: f64,
+    strength: f64,
+}
+
+impl SoftAtom {
+    /// An atom at a finite `centre`, `radius > 0`, finite `strength`.
+    pub fn new(centre: DVec3, radius: f64, strength: f64) -> Result<SoftAtom, ModelError> {
+        Ok(SoftAtom {
+            centre: finite_vec("centre", centre.to_array())?,
+            radius: positive("radius", radius)?,
+            strength: finite("strength", strength)?,
+        })
+    }
+
+    /// c_i.
+    pub fn centre_pos(&self) -> DVec3 {
+        self.centre
+    }
+
+    /// R_i.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// s_i.
+    pub fn strength(&self) -> f64 {
+        self.strength
+    }
+}
+
+/// Wyvill's C(q) on q ∈ [0, 1], as (9 − 22q + 17q² − 4q³) / 9 so that every constant is exact.
+fn falloff<T: Real>(q: T) -> T {
+    (((q * -4.0 + 17.0) * q - 22.0) * q + 9.0) / 9.0
+}
+
+impl Atom for SoftAtom {
+    fn centre(&self) -> DVec3 {
+        self.centre
+    }
+    fn cutoff_sq(&self) -> f64 {
+        // Beyond R the term is exactly 0; one ulp up keeps the comparison on the safe side.
+        (self.radius * self.radius).next_up()
+    }
+    fn term<T: Real>(&self, r2: T) -> T {
+        // Two divisions rather than one by a rounded R²: each is sound for intervals.
+        let q = r2 / self.radius / self.radius;
+        falloff(q.min(T::cst(1.0))) * self.strength
+    }
+    fn tail(&self, _speed: f64) -> Dual<Interval> {
+        Dual::constant(Interval::ZERO)
+    }
+}
+
+/// A soft-object scene: atoms and a threshold T > 0 (default 0.5).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoftObjects {
+    atoms: Vec<SoftAtom>,
+    threshold: f64,
+}
+
+impl SoftObjects {
+    /// Wyvill's default threshold.
+    pub const DEFAULT_THRESHOLD: f64 = 0.5;
+
+    /// 1 to [`MAX_POINTS`] atoms with threshold `T > 0`.
+    pub fn new(atoms: Vec<SoftAtom>, threshold: f64) -> Result<SoftObjects, ModelError> {
+        if atoms.is_empty() {
+            return Err(ModelError::new(
+                "atoms",
+                "is empty: soft objects need at least one atom",
+            ));
+        }
+        if atoms.len() > MAX_POINTS {
+            return Err(ModelError::new(
+                "atoms",
+                format!(
+                    "has {} atoms; at most {MAX_POINTS} are allowed",
+                    atoms.len()
+                ),
+            ));
+        }
+        Ok(SoftObjects {
+            atoms,
+            threshold: positive("threshold", threshold)?,
+        })
+    }
+
+    /// The atoms.
+    pub fn atoms(&self) -> &[SoftAtom] {
+        &self.atoms
+    }
+
+    /// T.
+    pub fn threshold(&self) -> f64 {
+        self.threshold
+    }
+}
+
+impl Formula for SoftObjects {
+    fn eval<T: Real>(&self, x: [T; 3]) -> T {
+        blob_formula(self.threshold, &self.atoms, x)
+    }
+}
+
+impl Field for SoftObjects {
+    fn value(&self, x: DVec3) -> f64 {
+        self.eval(x.to_array())
+    }
+    fn gradient(&self, x: DVec3) -> DVec3 {
+        formula_gradient(self, x)
+    }
+    fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        blob_enclosure(self.threshold, &self.atoms, ray, t).centred(self, ray, t)
+    }
+    fn enclose_generic(&self, ray: &Ray, t: Interval) -> Enclosure {
+        formula_enclosure(self, ray, t)
+    }
+    /// The union of the atoms' balls of influence: outside all of them F = T > 0.
+    fn bounds(&self) -> Option<Bounds> {
+        let balls = self
+            .atoms
+            .iter()
+            .map(|a| Ball {
+                centre: a.centre,
+                radius: a.radius,
+            })
+            .collect();
+        Some(Bounds::new(balls))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn falloff_meets_zero_smoothly() {
+        assert_eq!(falloff(0.0), 1.0);
+        assert!(falloff(1.0f64).abs() < 1e-15);
+        let d = falloff(gse_interval::Dual::var(1.0f64)).d;
+        assert!(d.abs() < 1e-15);
+    }
+}

@@ -1,0 +1,113 @@
+//! Scene files: every bundled scene parses (and survives a write/read round trip); every
+//! malformed scene in `tests/malformed/` fails with the message its first line expects, placed
+//! at a line and column.
+
+use gse_core::scene::Scene;
+use std::path::{Path, PathBuf};
+
+fn toml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn every_bundled_scene_parses_and_round_trips() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let files = toml_files(&dir);
+    assert!(
+        files.len() >= 10,
+        "expected the bundled scenes in {}",
+        dir.display()
+    );
+    for path in files {
+        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let text = scene.to_toml(&path).unwrap();
+        let again = Scene::parse(&text, &path).unwrap_or_else(|e| panic!("re-reading: {e}"));
+        assert_eq!(scene, again, "{} does not round-trip", path.display());
+    }
+}
+
+#[test]
+fn benchmark_scenes_have_the_promised_points() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let grid = Scene::load(&dir.join("grid64.toml")).unwrap();
+    assert_eq!(grid.objects[0].field.len(), 64);
+    let random = Scene::load(&dir.join("random1000.toml")).unwrap();
+    let gse_core::AnyField::Gse(m) = &random.objects[0].field else {
+        panic!("not a GSE model")
+    };
+    assert_eq!(m.points().len(), 1000);
+    assert!(
+        m.points().iter().any(|p| p.weight() < 0.0) && m.points().iter().any(|p| p.weight() > 0.0)
+    );
+}
+
+#[test]
+fn malformed_scenes_give_their_expected_messages() {
+    let dir = Path::new("tests/malformed");
+    let files = toml_files(dir);
+    assert!(files.len() >= 15);
+    for path in files {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .unwrap_or_else(|| panic!("{}: first line must be '# expect: …'", path.display()));
+        let err = Scene::parse(&text, &path)
+            .expect_err(&path.display().to_string())
+            .to_string();
+        if std::env::var_os("GSE_SHOW_ERRORS").is_some() {
+            println!("{err}");
+            continue;
+        }
+        let prefix = format!("{}:", path.display());
+        assert!(err.starts_with(&prefix), "{err}");
+        assert!(
+            err.contains(expect),
+            "{}: expected {expect:?}, got {err:?}",
+            path.display()
+        );
+        let located = err[prefix.len()..]
+            .split(':')
+            .take(2)
+            .all(|n| n.trim().parse::<usize>().is_ok());
+        let whole_file = expect.starts_with("has no objects");
+        assert!(located || whole_file, "no line:column in {err:?}");
+    }
+}
+
+#[test]
+fn save_is_atomic_and_reads_back() {
+    let dir = std::env::temp_dir().join(format!("gse-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/fig2-weights.toml");
+    let scene = Scene::load(&src).unwrap();
+    let out = dir.join("saved.toml");
+    scene.save(&out).unwrap();
+    assert_eq!(Scene::load(&out).unwrap(), scene);
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        leftovers.len(),
+        1,
+        "temporary files left behind: {leftovers:?}"
+    );
+    // Saving into a folder that does not exist fails cleanly, naming the file.
+    let err = scene
+        .save(&dir.join("missing/x.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("missing/x.toml") && err.contains("cannot be written"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,84 @@
+//! Soundness, property-based: for random fields of all three kinds, random rays and segments,
+//! both the tightened and the generic enclosure must hold F and F' at 64 sample points of the
+//! segment (both ends included).
+//!
+//! The value at a sample is itself enclosed: the field evaluated in `Dual<Interval>` on the
+//! degenerate interval [t, t] holds the exact F(t) and F'(t), so a sound segment enclosure must
+//! meet it. That enclosure is a few ulps wide, which is this test's resolution; the test also
+//! checks it stays that narrow, so that it cannot pass by being vague.
+
+mod common;
+
+use common::*;
+use gse_core::{AnyField, Enclosure, Field};
+use gse_interval::Interval;
+use proptest::prelude::*;
+use proptest::test_runner::Config;
+
+fn meets(a: Interval, b: Interval) -> bool {
+    !a.intersection(b).is_empty()
+}
+
+/// Narrow enough to judge by. Right beside a gravity point (|F| beyond 1e6) the distance has
+/// few correct digits in any arithmetic, so there only boundedness is asked for.
+fn narrow(x: Interval) -> bool {
+    !x.is_bounded() || x.mag() > 1e6 || x.width() <= 1e-7 * (1.0 + x.mag())
+}
+
+fn check(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestCaseError> {
+    let tight = field.enclose(ray, t);
+    let generic = field.enclose_generic(ray, t);
+    for (name, e) in [("tight", tight), ("generic", generic)] {
+        prop_assert!(
+            !e.f.is_empty() && !e.df.is_empty(),
+            "{name} enclosure is empty over {t}"
+        );
+    }
+    for s in samples(t, 64) {
+        let at: Enclosure = field.enclose_generic(ray, Interval::point(s));
+        if at.f.is_empty() {
+            // Exactly at a gravity point F is only a limit (±∞): nothing to compare there.
+            continue;
+        }
+        prop_assert!(
+            narrow(at.f),
+            "point enclosure of F too wide at t = {s}: {}",
+            at.f
+        );
+        for (name, e) in [("tight", tight), ("generic", generic)] {
+            prop_assert!(
+                meets(at.f, e.f),
+                "{name}: F({s}) ∈ {} is outside {} over {t}",
+                at.f,
+                e.f
+            );
+            if at.df.is_bounded() {
+                prop_assert!(
+                    meets(at.df, e.df),
+                    "{name}: F'({s}) ∈ {} is outside {} over {t}",
+                    at.df,
+                    e.df
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 600, failure_persistence: None, ..Config::default() })]
+
+    #[test]
+    fn enclosures_hold_every_sample(
+        field in any_field(),
+        origin in vec3(3.0),
+        dir in vec3(2.0),
+        through in prop_oneof![3 => Just(None), 1 => (0usize..64).prop_map(Some)],
+        (start, len) in segment(),
+    ) {
+        let ray = ray_for(&field, origin, dir, through);
+        // Through a point, centre the segment on it (t = 1) half the time.
+        let start = if through.is_some() && start > 0.0 { 1.0 - len / 2.0 } else { start };
+        check(&field, &ray, Interval::new(start, start + len).unwrap())?;
+    }
+}
