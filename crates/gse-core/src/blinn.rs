@@ -8,7 +8,10 @@
 use crate::atoms::{Atom, blob_enclosure, blob_formula};
 use crate::bounds::{Ball, Bounds};
 use crate::error::{ModelError, finite_vec, negative, positive};
-use crate::field::{Enclosure, Field, Formula, formula_enclosure, formula_gradient};
+use crate::field::{
+    Enclosure, Field, Formula, formula_along, formula_enclosure, formula_gradient,
+    formula_value_enclosure,
+};
 use crate::model::MAX_POINTS;
 use crate::ray::Ray;
 use glam::DVec3;
@@ -153,6 +156,14 @@ impl Field for BlinnBlobs {
     }
     fn gradient(&self, x: DVec3) -> DVec3 {
         formula_gradient(self, x)
+    }
+
+    fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        formula_along(self, ray, t)
+    }
+
+    fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        formula_value_enclosure(self, ray, t)
     }
     fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         blob_enclosure(self.threshold, &self.atoms, ray, t).centred(self, ray, t)

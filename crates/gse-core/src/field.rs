@@ -82,6 +82,17 @@ pub fn formula_gradient<F: Formula>(field: &F, x: DVec3) -> DVec3 {
     DVec3::new(partial(0), partial(1), partial(2))
 }
 
+/// F and dF/dt at parameter `t` of `ray`, through the formula in `Dual<f64>`.
+pub fn formula_along<F: Formula>(field: &F, ray: &Ray, t: f64) -> (f64, f64) {
+    let d = field.eval(ray.at_real(Dual::var(t)));
+    (d.v, d.d)
+}
+
+/// F at the exact parameter `t`, enclosed: the formula in `Interval` on the point.
+pub fn formula_value_enclosure<F: Formula>(field: &F, ray: &Ray, t: f64) -> Interval {
+    field.eval(ray.at_real(Interval::point(t)))
+}
+
 /// The generic enclosure: the formula evaluated in `Dual<Interval>` over the segment.
 pub fn formula_enclosure<F: Formula>(field: &F, ray: &Ray, t: Interval) -> Enclosure {
     field.eval(ray.segment(t)).into()
@@ -94,6 +105,15 @@ pub trait Field: Send + Sync {
 
     /// ∇F(x), from forward-mode derivatives (not finite differences).
     fn gradient(&self, x: DVec3) -> DVec3;
+
+    /// F(x(t)) and its derivative dF/dt along `ray`, in one forward-mode evaluation: what root
+    /// refinement steps on.
+    fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64);
+
+    /// An enclosure of F(x(t)) at the exact parameter `t`: certifies the sign of F at a segment
+    /// end, where an f64 value could be rounded across zero. Empty only exactly at a singular
+    /// point (see [`Enclosure::centred`]).
+    fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval;
 
     /// The best sound enclosure of (F, F') over the segment `t` of `ray`.
     fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {

@@ -9,7 +9,10 @@
 
 use crate::bounds::{Ball, Bounds};
 use crate::distance::{SegmentDistance, segment_distance};
-use crate::field::{Enclosure, Field, Formula, formula_enclosure, formula_gradient};
+use crate::field::{
+    Enclosure, Field, Formula, formula_along, formula_enclosure, formula_gradient,
+    formula_value_enclosure,
+};
 use crate::model::{BumpFn, GseModel, ShapeFamily};
 use crate::ray::Ray;
 use glam::DVec3;
@@ -65,6 +68,22 @@ impl GseModel {
                 Some(phase.sin() * r.amplitude())
             }
         }
+    }
+
+    /// Σ_i w_i(x), the denominator of the weighted average: where it is ≤ 0 the average is no
+    /// distance and F's sign no longer says inside (SPEC §1).
+    pub fn weight_sum(&self, x: DVec3) -> f64 {
+        let dist = |i: usize| (self.points()[i].position() - x).length();
+        let dmax = (0..self.points().len()).map(dist).fold(0.0, f64::max);
+        self.points()
+            .iter()
+            .enumerate()
+            .map(|(i, pt)| {
+                let di = dist(i);
+                let shaped = if pt.weight() != 0.0 { self.shape_value(di, dmax) * pt.weight() } else { 0.0 };
+                shaped + self.bump_value(di).unwrap_or(0.0)
+            })
+            .sum()
     }
 
     /// The tightened enclosure over a segment: exact distance ranges, d_max bounded by
@@ -148,6 +167,14 @@ impl Field for GseModel {
         formula_gradient(self, x)
     }
 
+    fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        formula_along(self, ray, t)
+    }
+
+    fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        formula_value_enclosure(self, ray, t)
+    }
+
     fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         self.enclose_tight(ray, t)
     }
@@ -183,8 +210,8 @@ impl Field for GseModel {
 /// each f, hence each w_i ∈ [wl_i, wh_i] (bumps add ±|a|), and once ρ > r_max + d each term
 /// w_i (d_i − d) is bounded below by a linear function of ρ. If the sum of those lower bounds
 /// has positive slope and is positive at R, F > 0 for every ρ ≥ R (and symmetrically F < 0).
-/// R is tried at doubling distances; all of it in interval arithmetic so that the proof is
-/// sound.
+/// R is tried at geometrically growing distances; all of it in interval arithmetic so that
+/// the proof is sound.
 pub fn far_field_ball(model: &GseModel) -> Option<Ball> {
     let pts = model.points();
     let n = pts.len() as f64;
@@ -201,8 +228,10 @@ pub fn far_field_ball(model: &GseModel) -> Option<Ball> {
         BumpFn::Ripple(r) => r.amplitude().abs(),
     };
     let g = Interval::new(-amp, amp).unwrap_or(Interval::ZERO);
-    let mut radius = (r_max + d).hi() * 2.0;
-    for _ in 0..48 {
+    // Grow R geometrically from just past r_max + d: a fine ratio finds a ball nearly as small
+    // as this proof allows, and 400 steps of 1.15 reach 10^24 times the start.
+    let mut radius = (r_max + d).hi() * 1.05;
+    for _ in 0..400 {
         let rr = Interval::point(radius);
         // d_i / d_max ∈ [(R − r_max)/(R + r_max), 1] everywhere beyond R.
         let least = ((rr - r_max) / (rr + r_max)).lo().max(0.0);
@@ -228,7 +257,7 @@ pub fn far_field_ball(model: &GseModel) -> Option<Ball> {
         {
             return Some(Ball { centre: c, radius });
         }
-        radius *= 2.0;
+        radius *= 1.15;
     }
     None
 }

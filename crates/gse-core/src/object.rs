@@ -40,6 +40,15 @@ impl AnyField {
         }
     }
 
+    /// The gravity points' or atoms' centres (what Blinn's isolation sorts along a ray).
+    pub fn centres(&self) -> Vec<DVec3> {
+        match self {
+            AnyField::Gse(m) => m.points().iter().map(|p| p.position()).collect(),
+            AnyField::Blinn(m) => m.atoms().iter().map(|a| a.centre_pos()).collect(),
+            AnyField::Soft(m) => m.atoms().iter().map(|a| a.centre_pos()).collect(),
+        }
+    }
+
     /// How many gravity points or atoms.
     pub fn len(&self) -> usize {
         match self {
@@ -71,6 +80,12 @@ impl Field for AnyField {
     }
     fn gradient(&self, x: DVec3) -> DVec3 {
         dispatch!(self, m => m.gradient(x))
+    }
+    fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        dispatch!(self, m => m.value_along(ray, t))
+    }
+    fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        dispatch!(self, m => m.value_enclosure(ray, t))
     }
     fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         dispatch!(self, m => m.enclose(ray, t))

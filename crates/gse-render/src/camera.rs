@@ -1,0 +1,94 @@
+//! The pinhole camera: a look-at frame and a vertical field of view, with primary rays through
+//! pixel centres for any image size and aspect.
+
+use glam::DVec3;
+use gse_core::Ray;
+use gse_core::scene::Camera as CameraSpec;
+
+/// A pinhole camera fixed to an image size.
+#[derive(Clone, Copy, Debug)]
+pub struct Camera {
+    eye: DVec3,
+    forward: DVec3,
+    right: DVec3,
+    up: DVec3,
+    half_height: f64,
+    half_width: f64,
+    width: u32,
+    height: u32,
+}
+
+impl Camera {
+    /// The camera of a scene for a `width × height` image.
+    pub fn new(spec: &CameraSpec, width: u32, height: u32) -> Camera {
+        let forward = (spec.look_at() - spec.position()).normalize();
+        let right = forward.cross(spec.up()).normalize();
+        let up = right.cross(forward);
+        let half_height = (spec.fov_deg().to_radians() * 0.5).tan();
+        let half_width = half_height * f64::from(width) / f64::from(height);
+        Camera { eye: spec.position(), forward, right, up, half_height, half_width, width, height }
+    }
+
+    /// The image width.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// The image height.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The eye position.
+    pub fn eye(&self) -> DVec3 {
+        self.eye
+    }
+
+    /// The unit view direction.
+    pub fn forward(&self) -> DVec3 {
+        self.forward
+    }
+
+    /// The ray through image position (`x`, `y`) in pixels, from the top-left corner; pixel
+    /// (i, j) has its centre at (i + 0.5, j + 0.5). The direction is a unit vector, so t is a
+    /// distance.
+    pub fn ray(&self, x: f64, y: f64) -> Ray {
+        let u = (2.0 * x / f64::from(self.width) - 1.0) * self.half_width;
+        let v = (1.0 - 2.0 * y / f64::from(self.height)) * self.half_height;
+        let dir = (self.forward + self.right * u + self.up * v).normalize();
+        Ray::new(self.eye, dir)
+    }
+
+    /// The ray through the centre of pixel (`i`, `j`).
+    pub fn pixel_ray(&self, i: u32, j: u32) -> Ray {
+        self.ray(f64::from(i) + 0.5, f64::from(j) + 0.5)
+    }
+
+    /// Where a world point lands on the image, in pixels (None behind the camera).
+    pub fn project(&self, p: DVec3) -> Option<(f64, f64)> {
+        let rel = p - self.eye;
+        let z = rel.dot(self.forward);
+        if z <= 1e-9 {
+            return None;
+        }
+        let u = rel.dot(self.right) / z / self.half_width;
+        let v = rel.dot(self.up) / z / self.half_height;
+        Some(((u + 1.0) * 0.5 * f64::from(self.width), (1.0 - v) * 0.5 * f64::from(self.height)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_centre_pixel_looks_forward_and_projection_inverts_rays() {
+        let spec = CameraSpec::new(DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, DVec3::Y, 40.0).unwrap();
+        let cam = Camera::new(&spec, 200, 100);
+        let r = cam.ray(100.0, 50.0);
+        assert!((r.dir - DVec3::NEG_Z).length() < 1e-12);
+        let p = cam.ray(37.0, 81.0).at(3.0);
+        let (x, y) = cam.project(p).unwrap();
+        assert!((x - 37.0).abs() < 1e-9 && (y - 81.0).abs() < 1e-9);
+    }
+}

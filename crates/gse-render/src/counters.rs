@@ -1,0 +1,70 @@
+//! Counters of the work a render does, so that a change in the algorithm shows up as a number.
+//! Each tile counts into its own `Counters`; tiles are summed in a fixed order, so the totals do
+//! not depend on the thread count.
+
+use std::ops::AddAssign;
+use std::time::Duration;
+
+/// Work done by a render (or a part of one).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Rays from the camera.
+    pub primary_rays: u64,
+    /// Rays towards lights.
+    pub shadow_rays: u64,
+    /// Segment enclosures evaluated (F and F' over a segment).
+    pub enclosures: u64,
+    /// Point evaluations during root refinement (Newton and regula falsi steps).
+    pub refinement_steps: u64,
+    /// Primary rays that hit a surface.
+    pub hits: u64,
+}
+
+impl AddAssign for Counters {
+    fn add_assign(&mut self, o: Counters) {
+        self.primary_rays += o.primary_rays;
+        self.shadow_rays += o.shadow_rays;
+        self.enclosures += o.enclosures;
+        self.refinement_steps += o.refinement_steps;
+        self.hits += o.hits;
+    }
+}
+
+/// Counters with the wall time they took.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderStats {
+    /// The work.
+    pub counters: Counters,
+    /// Wall-clock time of the render.
+    pub time: Duration,
+}
+
+impl RenderStats {
+    /// Mean enclosures per primary ray (shadow rays' enclosures included, as they are work the
+    /// primary ray caused).
+    pub fn enclosures_per_primary_ray(&self) -> f64 {
+        self.counters.enclosures as f64 / self.counters.primary_rays.max(1) as f64
+    }
+
+    /// Primary plus shadow rays per second of wall time.
+    pub fn rays_per_second(&self) -> f64 {
+        let rays = (self.counters.primary_rays + self.counters.shadow_rays) as f64;
+        rays / self.time.as_secs_f64().max(1e-9)
+    }
+
+    /// A multi-line summary for `gse render --stats`.
+    pub fn report(&self) -> String {
+        let c = &self.counters;
+        format!(
+            "time              {:.3} s\nprimary rays      {}\nshadow rays       {}\nhits              {}\nenclosures        {}\nrefinement steps  {}\nenclosures/ray    {:.2}\nrays/s            {:.0}",
+            self.time.as_secs_f64(),
+            c.primary_rays,
+            c.shadow_rays,
+            c.hits,
+            c.enclosures,
+            c.refinement_steps,
+            self.enclosures_per_primary_ray(),
+            self.rays_per_second()
+        )
+    }
+}

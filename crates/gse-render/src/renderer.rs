@@ -1,0 +1,230 @@
+//! The `Renderer`: camera rays per tile, scheduled over threads with rayon, shaded, counted.
+//! One path for every use: the `gse` command, the viewer and the tests all call this.
+//!
+//! Each pixel depends only on the scene, so tiles may finish in any order and on any thread:
+//! the image is the same whatever the thread count, and so are the counters (each tile counts
+//! on its own and tiles are summed in order).
+
+use crate::camera::Camera;
+use crate::counters::{Counters, RenderStats};
+use crate::framebuffer::{Framebuffer, Pixel};
+use crate::shade::shade;
+use crate::solver::{Query, Solver, SolverKind};
+use crate::world::World;
+use gse_core::scene::{Light, Scene};
+use gse_interval::Interval;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// How to render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Image width (defaults to the scene's).
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// The root finder.
+    pub solver: SolverKind,
+    /// Whether to trace shadow rays.
+    pub shadows: bool,
+    /// Worker threads (`None`: all cores).
+    pub threads: Option<usize>,
+}
+
+impl RenderOptions {
+    /// The scene's own image size, the interval solver, shadows on, all cores.
+    pub fn for_scene(scene: &Scene) -> RenderOptions {
+        RenderOptions {
+            width: scene.image.width(),
+            height: scene.image.height(),
+            solver: SolverKind::Interval,
+            shadows: true,
+            threads: None,
+        }
+    }
+}
+
+/// A render was stopped before it finished.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cancelled;
+
+impl std::fmt::Display for Cancelled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the render was cancelled")
+    }
+}
+
+impl std::error::Error for Cancelled {}
+
+/// A rectangle of pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tile {
+    /// Left column.
+    pub x: u32,
+    /// Top row.
+    pub y: u32,
+    /// Width.
+    pub w: u32,
+    /// Height.
+    pub h: u32,
+}
+
+/// The side of a tile.
+pub const TILE: u32 = 16;
+
+/// The pixels of one tile, rendered.
+#[derive(Clone, Debug)]
+pub struct TileResult {
+    /// Which tile.
+    pub tile: Tile,
+    /// Its pixels, row-major within the tile.
+    pub pixels: Vec<Pixel>,
+    /// The work it took.
+    pub counters: Counters,
+}
+
+/// Renders a scene. See the module docs.
+pub struct Renderer {
+    world: World,
+    lights: Vec<Light>,
+    background: [f64; 3],
+    camera: Camera,
+    solver: Box<dyn Solver>,
+    options: RenderOptions,
+}
+
+impl Renderer {
+    /// A renderer for `scene` with `options`.
+    pub fn new(scene: &Scene, options: RenderOptions) -> Renderer {
+        let world = World::new(scene);
+        let solver = options.solver.build(world.scale());
+        Renderer {
+            camera: Camera::new(&scene.camera, options.width, options.height),
+            lights: scene.lights.clone(),
+            background: scene.image.background(),
+            world,
+            solver,
+            options,
+        }
+    }
+
+    /// The camera rays come from.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The options.
+    pub fn options(&self) -> &RenderOptions {
+        &self.options
+    }
+
+    /// The scene as traced.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The tiles covering the image, in reading order.
+    pub fn tiles(&self) -> Vec<Tile> {
+        let (w, h) = (self.options.width, self.options.height);
+        (0..h.div_ceil(TILE))
+            .flat_map(|ty| {
+                (0..w.div_ceil(TILE)).map(move |tx| {
+                    let (x, y) = (tx * TILE, ty * TILE);
+                    Tile { x, y, w: TILE.min(w - x), h: TILE.min(h - y) }
+                })
+            })
+            .collect()
+    }
+
+    /// Traces and shades the ray through image position (`x`, `y`) (pixel units).
+    pub fn sample(&self, x: f64, y: f64, c: &mut Counters, scratch: &mut Vec<Interval>) -> Pixel {
+        let ray = self.camera.ray(x, y);
+        c.primary_rays += 1;
+        let before = c.enclosures;
+        let range = Interval::new(0.0, f64::INFINITY).unwrap_or(Interval::ENTIRE);
+        let Some(hit) = self.world.trace(self.solver.as_ref(), &ray, range, Query::First, c, scratch) else {
+            let mut p = Pixel::background(self.background);
+            p.enclosures = (c.enclosures - before) as u32;
+            return p;
+        };
+        c.hits += 1;
+        let x = ray.at(hit.t);
+        let n = self.world.normal(hit.object, x, -ray.dir);
+        let rgb = shade(&self.world, self.solver.as_ref(), &self.lights, self.options.shadows, hit.object, x, n, ray.dir, c, scratch);
+        Pixel {
+            rgba: [rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, 1.0],
+            depth: hit.t as f32,
+            normal: n.as_vec3().to_array(),
+            enclosures: (c.enclosures - before).min(u64::from(u32::MAX)) as u32,
+        }
+    }
+
+    /// Renders one tile at full resolution, or with one sample per `step × step` block (the
+    /// sample at the block's centre fills the block) for a quick progressive pass.
+    pub fn render_tile(&self, tile: Tile, step: u32, cancel: &AtomicBool) -> Result<TileResult, Cancelled> {
+        let step = step.max(1);
+        let mut c = Counters::default();
+        let mut scratch = Vec::new();
+        let mut pixels = vec![Pixel::background(self.background); (tile.w * tile.h) as usize];
+        for by in (0..tile.h).step_by(step as usize) {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(Cancelled);
+            }
+            for bx in (0..tile.w).step_by(step as usize) {
+                let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
+                let cx = f64::from(tile.x + bx) + 0.5 * f64::from(bw);
+                let cy = f64::from(tile.y + by) + 0.5 * f64::from(bh);
+                let p = self.sample(cx, cy, &mut c, &mut scratch);
+                for yy in by..by + bh {
+                    for xx in bx..bx + bw {
+                        pixels[(yy * tile.w + xx) as usize] = p;
+                    }
+                }
+            }
+        }
+        Ok(TileResult { tile, pixels, counters: c })
+    }
+
+    /// Renders the whole image. `progress(done, total)` is called as tiles finish (from worker
+    /// threads); setting `cancel` stops the render within a tile row.
+    pub fn render(&self, progress: &(dyn Fn(usize, usize) + Sync), cancel: &AtomicBool) -> Result<(Framebuffer, RenderStats), Cancelled> {
+        let start = Instant::now();
+        let tiles = self.tiles();
+        let done = AtomicUsize::new(0);
+        let total = tiles.len();
+        let work = || {
+            tiles
+                .par_iter()
+                .map(|&t| {
+                    let r = self.render_tile(t, 1, cancel)?;
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                    Ok(r)
+                })
+                .collect::<Result<Vec<TileResult>, Cancelled>>()
+        };
+        let results = match self.options.threads {
+            Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build() {
+                Ok(pool) => pool.install(work),
+                Err(_) => work(),
+            },
+            None => work(),
+        }?;
+        let mut fb = Framebuffer::new(self.options.width, self.options.height, Pixel::background(self.background));
+        let mut counters = Counters::default();
+        for r in results {
+            counters += r.counters;
+            blit(&mut fb, &r);
+        }
+        Ok((fb, RenderStats { counters, time: start.elapsed() }))
+    }
+}
+
+/// Copies a tile's pixels into the framebuffer.
+pub fn blit(fb: &mut Framebuffer, r: &TileResult) {
+    for yy in 0..r.tile.h {
+        for xx in 0..r.tile.w {
+            *fb.get_mut(r.tile.x + xx, r.tile.y + yy) = r.pixels[(yy * r.tile.w + xx) as usize];
+        }
+    }
+}

@@ -1,0 +1,50 @@
+//! Blinn's sorted root isolation (1982, SPEC §3), kept for comparison.
+//!
+//! Each atom (gravity point) has a ray parameter of greatest influence, the point of the ray
+//! nearest its centre. Those are sorted; walking them in order, the first where F ≤ 0 and the one
+//! before bracket a root, which is then refined. Roots between two samples with F > 0 at both
+//! are missed: the no-holes test counts how often.
+
+use super::{Query, Solver, refine};
+use crate::counters::Counters;
+use gse_core::{AnyField, Field, Ray};
+use gse_interval::Interval;
+
+/// Blinn's solver.
+#[derive(Clone, Copy, Debug)]
+pub struct BlinnSolver {
+    refine_tolerance: f64,
+}
+
+impl BlinnSolver {
+    /// With refinement to `refine_tolerance`.
+    pub fn new(refine_tolerance: f64) -> BlinnSolver {
+        BlinnSolver { refine_tolerance }
+    }
+}
+
+impl Solver for BlinnSolver {
+    fn find(&self, field: &AnyField, ray: &Ray, segments: &[Interval], _q: Query, c: &mut Counters) -> Option<f64> {
+        let vv = ray.dir.length_squared();
+        let nearest: Vec<f64> = field.centres().iter().map(|p| (*p - ray.origin).dot(ray.dir) / vv).collect();
+        for s in segments {
+            let mut ts: Vec<f64> = nearest.iter().copied().filter(|t| s.contains(*t)).collect();
+            ts.push(s.lo());
+            ts.push(s.hi());
+            ts.sort_by(f64::total_cmp);
+            let mut prev: Option<(f64, f64)> = None;
+            for t in ts {
+                let (f, _) = field.value_along(ray, t);
+                c.refinement_steps += 1;
+                if f <= 0.0 {
+                    return Some(match prev {
+                        None => t,
+                        Some(p) => refine(field, ray, p, (t, f), self.refine_tolerance, c),
+                    });
+                }
+                prev = Some((t, f));
+            }
+        }
+        None
+    }
+}

@@ -1,0 +1,86 @@
+//! Root refinement inside an isolated bracket: Newton's method safeguarded by regula falsi
+//! (Illinois), after Blinn (SPEC §3).
+
+use crate::counters::Counters;
+use gse_core::{AnyField, Field, Ray};
+
+/// The most steps refinement takes; Newton converges in a handful, Illinois superlinearly, so
+/// this only bounds a pathological bracket.
+const MAX_STEPS: u32 = 100;
+
+/// Refines a root of F along `ray` in the bracket [`a`, `b`] where F(a) = `fa` and F(b) = `fb`
+/// differ in sign (or one is zero), until the bracket is narrower than `tolerance`.
+///
+/// Each step first tries Newton from the current iterate; a Newton step that leaves the bracket,
+/// or does not at least halve |F|, is replaced by an Illinois step (regula falsi that halves the
+/// stale end's value when the same end is kept twice, so the bracket keeps shrinking).
+pub fn refine(
+    field: &AnyField,
+    ray: &Ray,
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    tolerance: f64,
+    counters: &mut Counters,
+) -> f64 {
+    if fa == 0.0 {
+        return a;
+    }
+    if fb == 0.0 {
+        return b;
+    }
+    if fa.signum() == fb.signum() {
+        // The caller certified a sign change that rounding hides: the root is at an end.
+        return if fa.abs() <= fb.abs() { a } else { b };
+    }
+    let mut t = falsi(a, fa, b, fb);
+    let mut last_f = f64::INFINITY;
+    // Which end the previous Illinois step replaced (−1: b, +1: a, 0: none or a Newton step).
+    let mut replaced = 0i8;
+    for _ in 0..MAX_STEPS {
+        if b - a <= tolerance {
+            break;
+        }
+        let (f, df) = field.value_along(ray, t);
+        counters.refinement_steps += 1;
+        if f == 0.0 {
+            return t;
+        }
+        if !f.is_finite() {
+            t = 0.5 * (a + b);
+            continue;
+        }
+        // Keep the half with the sign change; when the same end survives twice running, halve
+        // its value (Illinois), which stops regula falsi from creeping.
+        if f.signum() == fa.signum() {
+            (a, fa) = (t, f);
+            if replaced == 1 {
+                fb *= 0.5;
+            }
+            replaced = 1;
+        } else {
+            (b, fb) = (t, f);
+            if replaced == -1 {
+                fa *= 0.5;
+            }
+            replaced = -1;
+        }
+        let newton = t - f / df;
+        if df.is_finite() && df != 0.0 && newton > a && newton < b && f.abs() <= 0.5 * last_f {
+            if (newton - t).abs() <= tolerance {
+                return newton;
+            }
+            t = newton;
+            replaced = 0;
+        } else {
+            t = falsi(a, fa, b, fb);
+        }
+        last_f = f.abs();
+    }
+    t.clamp(a, b)
+}
+
+/// The regula falsi point of the bracket, or its midpoint when that is not strictly inside.
+fn falsi(a: f64, fa: f64, b: f64, fb: f64) -> f64 {
+    let t = (a * fb - b * fa) / (fb - fa);
+    if t > a && t < b { t } else { 0.5 * (a + b) }
+}
