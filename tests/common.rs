@@ -31,10 +31,19 @@ pub fn bundled_scenes() -> Vec<(String, Scene)> {
 pub fn small(scene: &Scene, width: u32, solver: SolverKind, shadows: bool) -> RenderOptions {
     let aspect = f64::from(scene.image.height()) / f64::from(scene.image.width());
     let height = ((f64::from(width) * aspect).round() as u32).max(1);
-    RenderOptions { width, height, solver, shadows, threads: None }
+    RenderOptions {
+        width,
+        height,
+        solver,
+        shadows,
+        threads: None,
+    }
 }
 
 /// Renders `scene` with `options`.
 pub fn render(scene: &Scene, options: RenderOptions) -> Framebuffer {
-    Renderer::new(scene, options).render(&|_, _| {}, &AtomicBool::new(false)).expect("not cancelled").0
+    Renderer::new(scene, options)
+        .render(&|_, _| {}, &AtomicBool::new(false))
+        .expect("not cancelled")
+        .0
 }

@@ -34,24 +34,57 @@ fn renders_match_their_reference_images() {
         let reference = match image::open(&path) {
             Ok(r) => r.to_rgb8(),
             Err(e) => {
-                failures.push(format!("{}: {e} (run with GSE_BLESS=1 to create it)", path.display()));
+                failures.push(format!(
+                    "{}: {e} (run with GSE_BLESS=1 to create it)",
+                    path.display()
+                ));
                 continue;
             }
         };
         if reference.dimensions() != (options.width, options.height) {
-            failures.push(format!("{name}: reference is {:?}, render is {}x{}", reference.dimensions(), options.width, options.height));
+            failures.push(format!(
+                "{name}: reference is {:?}, render is {}x{}",
+                reference.dimensions(),
+                options.width,
+                options.height
+            ));
             continue;
         }
-        let diff: Vec<u8> = rgb.iter().zip(reference.as_raw()).map(|(a, b)| a.abs_diff(*b)).collect();
-        let bad = diff.chunks(3).filter(|px| px.iter().any(|d| *d > TOLERANCE)).count();
+        let diff: Vec<u8> = rgb
+            .iter()
+            .zip(reference.as_raw())
+            .map(|(a, b)| a.abs_diff(*b))
+            .collect();
+        let bad = diff
+            .chunks(3)
+            .filter(|px| px.iter().any(|d| *d > TOLERANCE))
+            .count();
         let fraction = bad as f64 / (options.width * options.height) as f64;
-        println!("{name:<16} {bad:>4} pixels beyond tolerance ({:.3} %)", fraction * 100.0);
+        println!(
+            "{name:<16} {bad:>4} pixels beyond tolerance ({:.3} %)",
+            fraction * 100.0
+        );
         if fraction > MAX_BAD_FRACTION {
             std::fs::create_dir_all(&out).unwrap();
             let amplified: Vec<u8> = diff.iter().map(|d| d.saturating_mul(8)).collect();
-            write_rgb8_png(&rgb, options.width, options.height, &out.join(format!("{name}.png"))).unwrap();
-            write_rgb8_png(&amplified, options.width, options.height, &out.join(format!("{name}-diff.png"))).unwrap();
-            failures.push(format!("{name}: {bad} pixels differ by more than {TOLERANCE}; see {}", out.display()));
+            write_rgb8_png(
+                &rgb,
+                options.width,
+                options.height,
+                &out.join(format!("{name}.png")),
+            )
+            .unwrap();
+            write_rgb8_png(
+                &amplified,
+                options.width,
+                options.height,
+                &out.join(format!("{name}-diff.png")),
+            )
+            .unwrap();
+            failures.push(format!(
+                "{name}: {bad} pixels differ by more than {TOLERANCE}; see {}",
+                out.display()
+            ));
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");

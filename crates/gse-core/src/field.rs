@@ -125,4 +125,21 @@ pub trait Field: Send + Sync {
 
     /// A region outside which F has no zero, where one can be proven.
     fn bounds(&self) -> Option<Bounds>;
+
+    /// The *root function* the solver isolates: S = c·F for some c(x) > 0, so it has F's zero
+    /// set and F's sign, but may be much cheaper to enclose. F itself by default; see
+    /// [`crate::power_sum`] for the case that overrides it. Enclosure of S and S' over `t`.
+    fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        self.enclose(ray, t)
+    }
+
+    /// S and dS/dt at `t` (see [`Field::root_enclose`]).
+    fn root_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        self.value_along(ray, t)
+    }
+
+    /// S enclosed at the exact parameter `t` (see [`Field::root_enclose`]).
+    fn root_value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        self.value_enclosure(ray, t)
+    }
 }

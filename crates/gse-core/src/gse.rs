@@ -80,7 +80,11 @@ impl GseModel {
             .enumerate()
             .map(|(i, pt)| {
                 let di = dist(i);
-                let shaped = if pt.weight() != 0.0 { self.shape_value(di, dmax) * pt.weight() } else { 0.0 };
+                let shaped = if pt.weight() != 0.0 {
+                    self.shape_value(di, dmax) * pt.weight()
+                } else {
+                    0.0
+                };
                 shaped + self.bump_value(di).unwrap_or(0.0)
             })
             .sum()
@@ -181,6 +185,27 @@ impl Field for GseModel {
 
     fn enclose_generic(&self, ray: &Ray, t: Interval) -> Enclosure {
         formula_enclosure(self, ray, t)
+    }
+
+    fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        match self.power_sum() {
+            Some(g) => g.enclose(ray, t),
+            None => self.enclose(ray, t),
+        }
+    }
+
+    fn root_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        match self.power_sum() {
+            Some(g) => g.value_along(ray, t),
+            None => self.value_along(ray, t),
+        }
+    }
+
+    fn root_value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        match self.power_sum() {
+            Some(g) => g.value_enclosure(ray, t),
+            None => self.value_enclosure(ray, t),
+        }
     }
 
     /// With every weight ≥ 0 and no bumps, the weighted average of the distances lies between

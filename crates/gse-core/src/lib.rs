@@ -36,6 +36,7 @@ pub mod field;
 mod gse;
 mod model;
 mod object;
+pub mod power_sum;
 mod ray;
 pub mod rng;
 pub mod scene;

@@ -3,6 +3,7 @@
 //! there is no other way to build one, so nothing downstream re-checks.
 
 use crate::error::{ModelError, finite, finite_vec, negative, positive, within};
+use crate::power_sum::PowerSum;
 use glam::DVec3;
 
 /// The most gravity points one model may have: a limit that protects the machine (memory, and
@@ -198,6 +199,8 @@ pub struct GseModel {
     size: f64,
     shape: ShapeFn,
     bump: BumpFn,
+    /// The fast root function, for `inverse-power` without bumps (derived, kept in step).
+    power_sum: Option<PowerSum>,
 }
 
 impl GseModel {
@@ -245,12 +248,20 @@ impl GseModel {
                 ),
             ));
         }
-        Ok(GseModel {
+        let mut model = GseModel {
             points,
             size,
             shape,
             bump,
-        })
+            power_sum: None,
+        };
+        model.power_sum = PowerSum::of(&model);
+        Ok(model)
+    }
+
+    /// The fast root function G = F / d_max^k, when the model has one.
+    pub fn power_sum(&self) -> Option<&PowerSum> {
+        self.power_sum.as_ref()
     }
 
     /// The gravity points.

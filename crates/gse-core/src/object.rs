@@ -96,4 +96,13 @@ impl Field for AnyField {
     fn bounds(&self) -> Option<Bounds> {
         dispatch!(self, m => m.bounds())
     }
+    fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        dispatch!(self, m => m.root_enclose(ray, t))
+    }
+    fn root_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        dispatch!(self, m => m.root_along(ray, t))
+    }
+    fn root_value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        dispatch!(self, m => m.root_value_enclosure(ray, t))
+    }
 }

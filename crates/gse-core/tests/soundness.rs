@@ -65,6 +65,76 @@ fn check(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestC
     Ok(())
 }
 
+/// G = Σ φ_i d_i^-k (d_i − d) at the exact parameter `s`, computed independently of
+/// `PowerSum` in `Dual<Interval>`.
+fn power_sum_at(
+    m: &gse_core::GseModel,
+    ray: &gse_core::Ray,
+    s: f64,
+) -> gse_interval::Dual<Interval> {
+    use gse_interval::{Dual, Real};
+    let x = ray.at_real(Dual::var(Interval::point(s)));
+    let k = m.shape().param().unwrap();
+    m.points()
+        .iter()
+        .fold(Dual::constant(Interval::ZERO), |acc, p| {
+            let c = p.position().to_array();
+            let d = ((x[0] - c[0]).sqr() + (x[1] - c[1]).sqr() + (x[2] - c[2]).sqr()).sqrt();
+            acc + d.powf(-k) * (d - m.size()) * p.weight()
+        })
+}
+
+/// The root function of inverse-power models without bumps: its enclosures hold G and G'
+/// at every sample, its point enclosure meets the independent one, and G has F's sign.
+fn check_root(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestCaseError> {
+    let AnyField::Gse(m) = field else {
+        return Ok(());
+    };
+    if m.power_sum().is_none() {
+        return Ok(());
+    }
+    let e = field.root_enclose(ray, t);
+    for s in samples(t, 64) {
+        let g = power_sum_at(m, ray, s);
+        if g.v.is_empty() {
+            continue;
+        }
+        prop_assert!(meets(g.v, e.f), "G({s}) ∈ {} outside {} over {t}", g.v, e.f);
+        if g.d.is_bounded() {
+            prop_assert!(
+                meets(g.d, e.df),
+                "G'({s}) ∈ {} outside {} over {t}",
+                g.d,
+                e.df
+            );
+        }
+        let at = field.root_value_enclosure(ray, s);
+        prop_assert!(
+            meets(g.v, at),
+            "point G({s}): {} vs independent {}",
+            at,
+            g.v
+        );
+        let f = field.enclose_generic(ray, Interval::point(s)).f;
+        let sign = |x: Interval| {
+            if x.lo() > 0.0 {
+                1
+            } else if x.hi() < 0.0 {
+                -1
+            } else {
+                0
+            }
+        };
+        let (sf, sg) = (sign(f), sign(g.v));
+        prop_assert!(
+            sf == 0 || sg == 0 || sf == sg,
+            "F and G differ in sign at {s}: {f} vs {}",
+            g.v
+        );
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(Config { cases: 600, failure_persistence: None, ..Config::default() })]
 
@@ -79,6 +149,8 @@ proptest! {
         let ray = ray_for(&field, origin, dir, through);
         // Through a point, centre the segment on it (t = 1) half the time.
         let start = if through.is_some() && start > 0.0 { 1.0 - len / 2.0 } else { start };
-        check(&field, &ray, Interval::new(start, start + len).unwrap())?;
+        let t = Interval::new(start, start + len).unwrap();
+        check(&field, &ray, t)?;
+        check_root(&field, &ray, t)?;
     }
 }

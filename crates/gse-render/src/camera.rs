@@ -26,7 +26,16 @@ impl Camera {
         let up = right.cross(forward);
         let half_height = (spec.fov_deg().to_radians() * 0.5).tan();
         let half_width = half_height * f64::from(width) / f64::from(height);
-        Camera { eye: spec.position(), forward, right, up, half_height, half_width, width, height }
+        Camera {
+            eye: spec.position(),
+            forward,
+            right,
+            up,
+            half_height,
+            half_width,
+            width,
+            height,
+        }
     }
 
     /// The image width.
@@ -73,7 +82,10 @@ impl Camera {
         }
         let u = rel.dot(self.right) / z / self.half_width;
         let v = rel.dot(self.up) / z / self.half_height;
-        Some(((u + 1.0) * 0.5 * f64::from(self.width), (1.0 - v) * 0.5 * f64::from(self.height)))
+        Some((
+            (u + 1.0) * 0.5 * f64::from(self.width),
+            (1.0 - v) * 0.5 * f64::from(self.height),
+        ))
     }
 }
 

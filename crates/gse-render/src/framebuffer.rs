@@ -17,7 +17,12 @@ pub struct Pixel {
 impl Pixel {
     /// A background pixel of colour `bg`.
     pub fn background(bg: [f64; 3]) -> Pixel {
-        Pixel { rgba: [bg[0] as f32, bg[1] as f32, bg[2] as f32, 0.0], depth: f32::INFINITY, normal: [0.0; 3], enclosures: 0 }
+        Pixel {
+            rgba: [bg[0] as f32, bg[1] as f32, bg[2] as f32, 0.0],
+            depth: f32::INFINITY,
+            normal: [0.0; 3],
+            enclosures: 0,
+        }
     }
 
     /// Whether a surface was hit.
@@ -37,7 +42,11 @@ pub struct Framebuffer {
 impl Framebuffer {
     /// A framebuffer filled with `fill`.
     pub fn new(width: u32, height: u32, fill: Pixel) -> Framebuffer {
-        Framebuffer { width, height, pixels: vec![fill; width as usize * height as usize] }
+        Framebuffer {
+            width,
+            height,
+            pixels: vec![fill; width as usize * height as usize],
+        }
     }
 
     /// Width in pixels.

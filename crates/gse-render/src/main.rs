@@ -13,7 +13,11 @@ use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 
 #[derive(Parser)]
-#[command(name = "gse", version, about = "Robust interval ray tracing of Generalized Sphere Equation models")]
+#[command(
+    name = "gse",
+    version,
+    about = "Robust interval ray tracing of Generalized Sphere Equation models"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -38,7 +42,7 @@ enum Command {
         #[arg(long, default_value = "interval")]
         solver: SolverKind,
         /// The march solver's step, as a fraction of the scene's bounding radius.
-        #[arg(long, default_value_t = SolverKind::DEFAULT_MARCH_STEP)]
+        #[arg(long, default_value_t = SolverKind::DEFAULT_MARCH_STEP, allow_negative_numbers = true)]
         march_step: f64,
         /// Worker threads (default: all cores).
         #[arg(long)]
@@ -75,15 +79,27 @@ enum Command {
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT (e.g. 640x480)"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT (e.g. 640x480)"))?;
     let side = |v: &str| {
-        v.trim().parse::<u32>().ok().filter(|&n| (1..=gse_core::scene::MAX_IMAGE_SIDE).contains(&n)).ok_or_else(|| {
-            format!("{v:?} is not a side in 1..={}", gse_core::scene::MAX_IMAGE_SIDE)
-        })
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| (1..=gse_core::scene::MAX_IMAGE_SIDE).contains(&n))
+            .ok_or_else(|| {
+                format!(
+                    "{v:?} is not a side in 1..={}",
+                    gse_core::scene::MAX_IMAGE_SIDE
+                )
+            })
     };
     let (w, h) = (side(w)?, side(h)?);
     if u64::from(w) * u64::from(h) > gse_core::scene::MAX_IMAGE_PIXELS {
-        return Err(format!("{w}x{h} is more than the {} pixels allowed", gse_core::scene::MAX_IMAGE_PIXELS));
+        return Err(format!(
+            "{w}x{h} is more than the {} pixels allowed",
+            gse_core::scene::MAX_IMAGE_PIXELS
+        ));
     }
     Ok((w, h))
 }
@@ -91,14 +107,39 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Render { scene, output, exr, size, solver, march_step, threads, no_shadows, stats } => {
+        Command::Render {
+            scene,
+            output,
+            exr,
+            size,
+            solver,
+            march_step,
+            threads,
+            no_shadows,
+            stats,
+        } => {
             let solver = match solver {
                 SolverKind::March { .. } => SolverKind::March { step: march_step },
                 s => s,
             };
-            render(&scene, output, exr, size, solver, threads, !no_shadows, stats)
+            render(
+                &scene,
+                output,
+                exr,
+                size,
+                solver,
+                threads,
+                !no_shadows,
+                stats,
+            )
         }
-        Command::Slice { scene, axis, at, output, size } => slice(&scene, axis, at, &output, size),
+        Command::Slice {
+            scene,
+            axis,
+            at,
+            output,
+            size,
+        } => slice(&scene, axis, at, &output, size),
         Command::Check { scene } => check(&scene),
     };
     match result {
@@ -138,15 +179,19 @@ fn render(
     options.threads = threads;
     options.shadows = shadows;
     let png = output.unwrap_or_else(|| {
-        let stem = path.file_stem().map_or("render".into(), |s| s.to_string_lossy().into_owned());
+        let stem = path
+            .file_stem()
+            .map_or("render".into(), |s| s.to_string_lossy().into_owned());
         PathBuf::from(format!("{stem}.png"))
     });
     let renderer = Renderer::new(&scene, options);
     let bar = std::io::stderr().is_terminal().then(|| {
         let bar = ProgressBar::new(renderer.tiles().len() as u64);
         bar.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} tiles, {eta} left")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} tiles, {eta} left",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         bar
     });
@@ -155,7 +200,9 @@ fn render(
             b.set_position(done as u64);
         }
     };
-    let (image, render_stats) = renderer.render(&progress, &AtomicBool::new(false)).map_err(|e| e.to_string())?;
+    let (image, render_stats) = renderer
+        .render(&progress, &AtomicBool::new(false))
+        .map_err(|e| e.to_string())?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -164,7 +211,14 @@ fn render(
         write_exr(&image, exr).map_err(|e| e.to_string())?;
     }
     if stats {
-        println!("scene             {}\nsize              {}x{}\nsolver            {}\nthreads           {}", path.display(), options.width, options.height, solver, threads.map_or("all".into(), |n| n.to_string()));
+        println!(
+            "scene             {}\nsize              {}x{}\nsolver            {}\nthreads           {}",
+            path.display(),
+            options.width,
+            options.height,
+            solver,
+            threads.map_or("all".into(), |n| n.to_string())
+        );
         println!("{}", render_stats.report());
     }
     Ok(())
@@ -186,7 +240,13 @@ fn slice(path: &Path, axis: Axis, at: f64, output: &Path, size: u32) -> Result<(
 fn check(path: &Path) -> Result<(), String> {
     let scene = Scene::load(path).map_err(|e| e.to_string())?;
     println!("{}: ok", path.display());
-    println!("  image {}x{}, {} light(s), {} material(s)", scene.image.width(), scene.image.height(), scene.lights.len(), scene.materials.len());
+    println!(
+        "  image {}x{}, {} light(s), {} material(s)",
+        scene.image.width(),
+        scene.image.height(),
+        scene.lights.len(),
+        scene.materials.len()
+    );
     for (i, o) in scene.objects.iter().enumerate() {
         let name = o.name.as_deref().unwrap_or("-");
         let what = match &o.field {
@@ -197,20 +257,36 @@ fn check(path: &Path) -> Result<(), String> {
                     m.points().len(),
                     m.size(),
                     m.shape().family().name(),
-                    m.shape().param().map_or(String::new(), |p| format!(" ({p})")),
+                    m.shape()
+                        .param()
+                        .map_or(String::new(), |p| format!(" ({p})")),
                     match m.bump() {
                         gse_core::BumpFn::None => "none".to_string(),
-                        gse_core::BumpFn::Ripple(r) => format!("ripple a = {}, λ = {}", r.amplitude(), r.wavelength()),
+                        gse_core::BumpFn::Ripple(r) =>
+                            format!("ripple a = {}, λ = {}", r.amplitude(), r.wavelength()),
                     }
                 )
             }
-            AnyField::Blinn(m) => format!("blinn, {} atoms, threshold {}", m.atoms().len(), m.threshold()),
-            AnyField::Soft(m) => format!("soft, {} atoms, threshold {}", m.atoms().len(), m.threshold()),
+            AnyField::Blinn(m) => format!(
+                "blinn, {} atoms, threshold {}",
+                m.atoms().len(),
+                m.threshold()
+            ),
+            AnyField::Soft(m) => format!(
+                "soft, {} atoms, threshold {}",
+                m.atoms().len(),
+                m.threshold()
+            ),
         };
         let bound = match o.field.bounds() {
             Some(b) => {
                 let ball = b.enclosing_ball();
-                format!("bounded by {} ball(s) within radius {:.3} of {:?}", b.balls().len(), ball.radius, ball.centre.to_array())
+                format!(
+                    "bounded by {} ball(s) within radius {:.3} of {:?}",
+                    b.balls().len(),
+                    ball.radius,
+                    ball.centre.to_array()
+                )
             }
             None => "no provable bound: rays are searched over the scene's extent".into(),
         };

@@ -17,15 +17,26 @@ pub struct OutputError {
 
 impl fmt::Display for OutputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: cannot be written: {}", self.path.display(), self.message)
+        write!(
+            f,
+            "{}: cannot be written: {}",
+            self.path.display(),
+            self.message
+        )
     }
 }
 
 impl std::error::Error for OutputError {}
 
 /// Writes with `write` to a temporary file beside `path`, then renames it over `path`.
-pub fn atomic_write(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), OutputError> {
-    let err = |message: String| OutputError { path: path.to_path_buf(), message };
+pub fn atomic_write(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), OutputError> {
+    let err = |message: String| OutputError {
+        path: path.to_path_buf(),
+        message,
+    };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
@@ -42,8 +53,15 @@ pub fn atomic_write(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>
 /// 8-bit sRGB pixels, `width × height × 3` bytes, as a PNG.
 pub fn write_rgb8_png(rgb: &[u8], width: u32, height: u32, path: &Path) -> Result<(), OutputError> {
     atomic_write(path, |tmp| {
-        image::save_buffer_with_format(tmp, rgb, width, height, image::ExtendedColorType::Rgb8, image::ImageFormat::Png)
-            .map_err(|e| e.to_string())
+        image::save_buffer_with_format(
+            tmp,
+            rgb,
+            width,
+            height,
+            image::ExtendedColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| e.to_string())
     })
 }
 
@@ -70,7 +88,17 @@ pub fn write_exr(fb: &Framebuffer, path: &Path) -> Result<(), OutputError> {
             .with_channel("enclosures")
             .with_pixel_fn(|pos: Vec2<usize>| {
                 let p = &fb.pixels()[pos.y() * w + pos.x()];
-                (p.rgba[0], p.rgba[1], p.rgba[2], p.rgba[3], p.depth, p.normal[0], p.normal[1], p.normal[2], p.enclosures)
+                (
+                    p.rgba[0],
+                    p.rgba[1],
+                    p.rgba[2],
+                    p.rgba[3],
+                    p.depth,
+                    p.normal[0],
+                    p.normal[1],
+                    p.normal[2],
+                    p.enclosures,
+                )
             });
         let image = Image::from_channels((w, fb.height() as usize), channels);
         image.write().to_file(tmp).map_err(|e| e.to_string())

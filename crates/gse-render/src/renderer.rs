@@ -131,7 +131,12 @@ impl Renderer {
             .flat_map(|ty| {
                 (0..w.div_ceil(TILE)).map(move |tx| {
                     let (x, y) = (tx * TILE, ty * TILE);
-                    Tile { x, y, w: TILE.min(w - x), h: TILE.min(h - y) }
+                    Tile {
+                        x,
+                        y,
+                        w: TILE.min(w - x),
+                        h: TILE.min(h - y),
+                    }
                 })
             })
             .collect()
@@ -143,7 +148,10 @@ impl Renderer {
         c.primary_rays += 1;
         let before = c.enclosures;
         let range = Interval::new(0.0, f64::INFINITY).unwrap_or(Interval::ENTIRE);
-        let Some(hit) = self.world.trace(self.solver.as_ref(), &ray, range, Query::First, c, scratch) else {
+        let Some(hit) =
+            self.world
+                .trace(self.solver.as_ref(), &ray, range, Query::First, c, scratch)
+        else {
             let mut p = Pixel::background(self.background);
             p.enclosures = (c.enclosures - before) as u32;
             return p;
@@ -151,7 +159,18 @@ impl Renderer {
         c.hits += 1;
         let x = ray.at(hit.t);
         let n = self.world.normal(hit.object, x, -ray.dir);
-        let rgb = shade(&self.world, self.solver.as_ref(), &self.lights, self.options.shadows, hit.object, x, n, ray.dir, c, scratch);
+        let rgb = shade(
+            &self.world,
+            self.solver.as_ref(),
+            &self.lights,
+            self.options.shadows,
+            hit.object,
+            x,
+            n,
+            ray.dir,
+            c,
+            scratch,
+        );
         Pixel {
             rgba: [rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, 1.0],
             depth: hit.t as f32,
@@ -162,7 +181,12 @@ impl Renderer {
 
     /// Renders one tile at full resolution, or with one sample per `step × step` block (the
     /// sample at the block's centre fills the block) for a quick progressive pass.
-    pub fn render_tile(&self, tile: Tile, step: u32, cancel: &AtomicBool) -> Result<TileResult, Cancelled> {
+    pub fn render_tile(
+        &self,
+        tile: Tile,
+        step: u32,
+        cancel: &AtomicBool,
+    ) -> Result<TileResult, Cancelled> {
         let step = step.max(1);
         let mut c = Counters::default();
         let mut scratch = Vec::new();
@@ -183,12 +207,20 @@ impl Renderer {
                 }
             }
         }
-        Ok(TileResult { tile, pixels, counters: c })
+        Ok(TileResult {
+            tile,
+            pixels,
+            counters: c,
+        })
     }
 
     /// Renders the whole image. `progress(done, total)` is called as tiles finish (from worker
     /// threads); setting `cancel` stops the render within a tile row.
-    pub fn render(&self, progress: &(dyn Fn(usize, usize) + Sync), cancel: &AtomicBool) -> Result<(Framebuffer, RenderStats), Cancelled> {
+    pub fn render(
+        &self,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<(Framebuffer, RenderStats), Cancelled> {
         let start = Instant::now();
         let tiles = self.tiles();
         let done = AtomicUsize::new(0);
@@ -204,19 +236,32 @@ impl Renderer {
                 .collect::<Result<Vec<TileResult>, Cancelled>>()
         };
         let results = match self.options.threads {
-            Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build() {
+            Some(n) => match rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+            {
                 Ok(pool) => pool.install(work),
                 Err(_) => work(),
             },
             None => work(),
         }?;
-        let mut fb = Framebuffer::new(self.options.width, self.options.height, Pixel::background(self.background));
+        let mut fb = Framebuffer::new(
+            self.options.width,
+            self.options.height,
+            Pixel::background(self.background),
+        );
         let mut counters = Counters::default();
         for r in results {
             counters += r.counters;
             blit(&mut fb, &r);
         }
-        Ok((fb, RenderStats { counters, time: start.elapsed() }))
+        Ok((
+            fb,
+            RenderStats {
+                counters,
+                time: start.elapsed(),
+            },
+        ))
     }
 }
 

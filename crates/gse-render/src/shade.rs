@@ -49,7 +49,10 @@ pub fn shade(
             c.shadow_rays += 1;
             let ray = Ray::new(origin, to_light);
             let range = Interval::new(0.0, distance).unwrap_or(Interval::ENTIRE);
-            if world.trace(solver, &ray, range, Query::Any, c, scratch).is_some() {
+            if world
+                .trace(solver, &ray, range, Query::Any, c, scratch)
+                .is_some()
+            {
                 continue;
             }
         }
@@ -64,7 +67,11 @@ pub fn shade(
 /// Linear light to 8-bit sRGB (IEC 61966-2-1 transfer function), clamping to [0, 1].
 pub fn linear_to_srgb8(x: f32) -> u8 {
     let x = x.clamp(0.0, 1.0);
-    let s = if x <= 0.003_130_8 { 12.92 * x } else { 1.055 * x.powf(1.0 / 2.4) - 0.055 };
+    let s = if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    };
     (s * 255.0 + 0.5) as u8
 }
 
@@ -76,7 +83,7 @@ mod tests {
     fn srgb_transfer_endpoints_and_midtone() {
         assert_eq!(linear_to_srgb8(0.0), 0);
         assert_eq!(linear_to_srgb8(1.0), 255);
-        assert_eq!(linear_to_srgb8(0.214), 128); // linear 0.214 is about sRGB 50 %
+        assert_eq!(linear_to_srgb8(0.22), 129); // sRGB 0.5065: mid-tones are lifted
         assert_eq!(linear_to_srgb8(-1.0), 0);
     }
 }

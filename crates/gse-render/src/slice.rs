@@ -45,12 +45,28 @@ pub struct SlicePlane {
 impl SlicePlane {
     /// A window around every gravity point and atom of the scene, with a margin.
     pub fn around(scene: &Scene, axis: Axis, at: f64) -> SlicePlane {
-        let pts: Vec<DVec3> = scene.objects.iter().flat_map(|o| o.field.centres()).collect();
-        let (lo, hi) = pts.iter().fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(l, h), p| (l.min(*p), h.max(*p)));
+        let pts: Vec<DVec3> = scene
+            .objects
+            .iter()
+            .flat_map(|o| o.field.centres())
+            .collect();
+        let (lo, hi) = pts.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(l, h), p| (l.min(*p), h.max(*p)),
+        );
         let centre = 0.5 * (lo + hi);
-        let reach = scene.objects.iter().map(|o| reach(&o.field)).fold(0.0, f64::max);
+        let reach = scene
+            .objects
+            .iter()
+            .map(|o| reach(&o.field))
+            .fold(0.0, f64::max);
         let half = 0.5 * (hi - lo).max_element() + reach * 1.6 + 0.2;
-        SlicePlane { axis, at, centre, half }
+        SlicePlane {
+            axis,
+            at,
+            centre,
+            half,
+        }
     }
 
     /// The world point at image position (`u`, `v`) ∈ [0, 1]², `v` downwards.
@@ -126,7 +142,8 @@ pub fn draw(scene: &Scene, plane: &SlicePlane, size: u32) -> Vec<u8> {
     for j in 0..n {
         for i in 0..n {
             let k = j * n + i;
-            let edge = (i + 1 < n && sign[k] != sign[k + 1]) || (j + 1 < n && sign[k] != sign[k + n]);
+            let edge =
+                (i + 1 < n && sign[k] != sign[k + 1]) || (j + 1 < n && sign[k] != sign[k + n]);
             let mut c = if edge {
                 [0, 0, 0]
             } else if filled[k] {
@@ -146,7 +163,11 @@ pub fn draw(scene: &Scene, plane: &SlicePlane, size: u32) -> Vec<u8> {
             for p in m.points() {
                 let (u, v) = plane.project(p.position());
                 let r = (2.0 + 5.0 * p.weight().abs()) * size as f64 / 400.0;
-                let colour = if p.weight() >= 0.0 { [220, 0, 0] } else { [0, 0, 220] };
+                let colour = if p.weight() >= 0.0 {
+                    [220, 0, 0]
+                } else {
+                    [0, 0, 220]
+                };
                 dot(&mut rgb, n, u * n as f64, v * n as f64, r, colour);
             }
         }
@@ -155,8 +176,14 @@ pub fn draw(scene: &Scene, plane: &SlicePlane, size: u32) -> Vec<u8> {
 }
 
 fn dot(rgb: &mut [u8], n: usize, cx: f64, cy: f64, r: f64, colour: [u8; 3]) {
-    let (x0, x1) = ((cx - r).floor().max(0.0) as usize, ((cx + r).ceil() as usize).min(n));
-    let (y0, y1) = ((cy - r).floor().max(0.0) as usize, ((cy + r).ceil() as usize).min(n));
+    let (x0, x1) = (
+        (cx - r).floor().max(0.0) as usize,
+        ((cx + r).ceil() as usize).min(n),
+    );
+    let (y0, y1) = (
+        (cy - r).floor().max(0.0) as usize,
+        ((cy + r).ceil() as usize).min(n),
+    );
     for y in y0..y1 {
         for x in x0..x1 {
             let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);

@@ -42,7 +42,11 @@ impl World {
         let objects: Vec<WorldObject> = scene
             .objects
             .iter()
-            .map(|o| WorldObject { field: o.field.clone(), bounds: o.field.bounds(), material: scene.material_of(o).clone() })
+            .map(|o| WorldObject {
+                field: o.field.clone(),
+                bounds: o.field.bounds(),
+                material: scene.material_of(o).clone(),
+            })
             .collect();
         let mut balls = Vec::new();
         for o in &objects {
@@ -50,10 +54,21 @@ impl World {
                 Some(b) => balls.push(b.enclosing_ball()),
                 None => {
                     let centres = o.field.centres();
-                    let pts = Bounds::new(centres.iter().map(|&c| Ball { centre: c, radius: 0.0 }).collect());
+                    let pts = Bounds::new(
+                        centres
+                            .iter()
+                            .map(|&c| Ball {
+                                centre: c,
+                                radius: 0.0,
+                            })
+                            .collect(),
+                    );
                     let b = pts.enclosing_ball();
                     // No proof of where the surface ends: search generously around the points.
-                    balls.push(Ball { centre: b.centre, radius: 2.0 * b.radius + 1.0 });
+                    balls.push(Ball {
+                        centre: b.centre,
+                        radius: 2.0 * b.radius + 1.0,
+                    });
                 }
             }
         }
@@ -83,7 +98,9 @@ impl World {
             None => {
                 out.clear();
                 if let Some((t0, t1)) = self.extent.clip(ray) {
-                    let s = Interval::new(t0, t1).unwrap_or(Interval::EMPTY).intersection(range);
+                    let s = Interval::new(t0, t1)
+                        .unwrap_or(Interval::EMPTY)
+                        .intersection(range);
                     if !s.is_empty() {
                         out.push(s);
                     }
@@ -93,10 +110,20 @@ impl World {
     }
 
     /// The nearest hit along `ray` with t in `range` (First), or any hit (Any).
-    pub fn trace(&self, solver: &dyn Solver, ray: &Ray, range: Interval, query: Query, c: &mut Counters, scratch: &mut Vec<Interval>) -> Option<Hit> {
+    pub fn trace(
+        &self,
+        solver: &dyn Solver,
+        ray: &Ray,
+        range: Interval,
+        query: Query,
+        c: &mut Counters,
+        scratch: &mut Vec<Interval>,
+    ) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         for i in 0..self.objects.len() {
-            let limit = best.map_or(range, |h| range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range)));
+            let limit = best.map_or(range, |h| {
+                range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
+            });
             self.segments(i, ray, limit, scratch);
             if scratch.is_empty() {
                 continue;
@@ -116,7 +143,11 @@ impl World {
     /// The unit normal of object `i` at `x`: ∇F/|∇F| turned towards `towards` (the viewer).
     pub fn normal(&self, i: usize, x: DVec3, towards: DVec3) -> DVec3 {
         let g = self.objects[i].field.gradient(x);
-        let n = if g.length_squared() > 0.0 && g.is_finite() { g.normalize() } else { towards.normalize_or_zero() };
+        let n = if g.length_squared() > 0.0 && g.is_finite() {
+            g.normalize()
+        } else {
+            towards.normalize_or_zero()
+        };
         if n.dot(towards) < 0.0 { -n } else { n }
     }
 }

@@ -24,9 +24,20 @@ impl BlinnSolver {
 }
 
 impl Solver for BlinnSolver {
-    fn find(&self, field: &AnyField, ray: &Ray, segments: &[Interval], _q: Query, c: &mut Counters) -> Option<f64> {
+    fn find(
+        &self,
+        field: &AnyField,
+        ray: &Ray,
+        segments: &[Interval],
+        _q: Query,
+        c: &mut Counters,
+    ) -> Option<f64> {
         let vv = ray.dir.length_squared();
-        let nearest: Vec<f64> = field.centres().iter().map(|p| (*p - ray.origin).dot(ray.dir) / vv).collect();
+        let nearest: Vec<f64> = field
+            .centres()
+            .iter()
+            .map(|p| (*p - ray.origin).dot(ray.dir) / vv)
+            .collect();
         for s in segments {
             let mut ts: Vec<f64> = nearest.iter().copied().filter(|t| s.contains(*t)).collect();
             ts.push(s.lo());
@@ -34,7 +45,7 @@ impl Solver for BlinnSolver {
             ts.sort_by(f64::total_cmp);
             let mut prev: Option<(f64, f64)> = None;
             for t in ts {
-                let (f, _) = field.value_along(ray, t);
+                let (f, _) = field.root_along(ray, t);
                 c.refinement_steps += 1;
                 if f <= 0.0 {
                     return Some(match prev {

@@ -32,15 +32,29 @@ pub struct IntervalSolver {
 impl IntervalSolver {
     /// The default solver with isolation tolerance `tolerance`.
     pub fn new(tolerance: f64) -> IntervalSolver {
-        IntervalSolver { tolerance, refine_tolerance: tolerance * 1e-6, monotone_shortcut: true }
+        IntervalSolver {
+            tolerance,
+            refine_tolerance: tolerance * 1e-6,
+            monotone_shortcut: true,
+        }
     }
 
     /// The certified reference: dense subdivision to `tolerance`, no shortcut.
     pub fn reference(tolerance: f64) -> IntervalSolver {
-        IntervalSolver { tolerance, refine_tolerance: tolerance, monotone_shortcut: false }
+        IntervalSolver {
+            tolerance,
+            refine_tolerance: tolerance,
+            monotone_shortcut: false,
+        }
     }
 
-    fn isolate(&self, field: &AnyField, ray: &Ray, segment: Interval, c: &mut Counters) -> Option<f64> {
+    fn isolate(
+        &self,
+        field: &AnyField,
+        ray: &Ray,
+        segment: Interval,
+        c: &mut Counters,
+    ) -> Option<f64> {
         let mut stack = [(Interval::EMPTY, 0usize); MAX_DEPTH + 2];
         stack[0] = (segment, 0);
         let mut len = 1;
@@ -48,7 +62,7 @@ impl IntervalSolver {
             len -= 1;
             let (t, depth) = stack[len];
             c.enclosures += 1;
-            let e = field.enclose(ray, t);
+            let e = field.root_enclose(ray, t);
             // An empty enclosure means F is undefined somewhere on T (a singular point, which
             // only a degenerate segment can be): treat it as undecided, never as "no root".
             if !e.f.is_empty() && !e.f.contains(0.0) {
@@ -74,7 +88,10 @@ impl IntervalSolver {
     /// On a segment where F is monotone: the root, if the ends' signs differ.
     fn monotone(&self, field: &AnyField, ray: &Ray, t: Interval, c: &mut Counters) -> Option<f64> {
         let (a, b) = (t.lo(), t.hi());
-        let (ea, eb) = (field.value_enclosure(ray, a), field.value_enclosure(ray, b));
+        let (ea, eb) = (
+            field.root_value_enclosure(ray, a),
+            field.root_value_enclosure(ray, b),
+        );
         let sign = |e: Interval| {
             if e.is_empty() || e.contains(0.0) {
                 0
@@ -88,9 +105,16 @@ impl IntervalSolver {
             (0, _) => Some(a),
             (_, 0) => Some(b),
             (sa, sb) if sa != sb => {
-                let (fa, _) = field.value_along(ray, a);
-                let (fb, _) = field.value_along(ray, b);
-                Some(refine(field, ray, (a, fa), (b, fb), self.refine_tolerance, c))
+                let (fa, _) = field.root_along(ray, a);
+                let (fb, _) = field.root_along(ray, b);
+                Some(refine(
+                    field,
+                    ray,
+                    (a, fa),
+                    (b, fb),
+                    self.refine_tolerance,
+                    c,
+                ))
             }
             _ => None,
         }
@@ -98,9 +122,18 @@ impl IntervalSolver {
 }
 
 impl Solver for IntervalSolver {
-    fn find(&self, field: &AnyField, ray: &Ray, segments: &[Interval], _query: Query, c: &mut Counters) -> Option<f64> {
+    fn find(
+        &self,
+        field: &AnyField,
+        ray: &Ray,
+        segments: &[Interval],
+        _query: Query,
+        c: &mut Counters,
+    ) -> Option<f64> {
         // Nearest first, so the first root found is the first along the ray; a shadow ray's
         // "any" is satisfied by the same search.
-        segments.iter().find_map(|&s| self.isolate(field, ray, s, c))
+        segments
+            .iter()
+            .find_map(|&s| self.isolate(field, ray, s, c))
     }
 }

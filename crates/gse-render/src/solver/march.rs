@@ -21,14 +21,21 @@ impl MarchSolver {
 }
 
 impl Solver for MarchSolver {
-    fn find(&self, field: &AnyField, ray: &Ray, segments: &[Interval], _q: Query, c: &mut Counters) -> Option<f64> {
+    fn find(
+        &self,
+        field: &AnyField,
+        ray: &Ray,
+        segments: &[Interval],
+        _q: Query,
+        c: &mut Counters,
+    ) -> Option<f64> {
         for s in segments {
             let (mut a, b) = (s.lo(), s.hi());
-            let mut fa = field.value_along(ray, a).0;
+            let mut fa = field.root_along(ray, a).0;
             c.refinement_steps += 1;
             while a < b {
                 let t = (a + self.step).min(b);
-                let ft = field.value_along(ray, t).0;
+                let ft = field.root_along(ray, t).0;
                 c.refinement_steps += 1;
                 if fa == 0.0 {
                     return Some(a);
@@ -37,9 +44,13 @@ impl Solver for MarchSolver {
                     let (mut lo, mut hi, flo) = (a, t, fa);
                     while hi - lo > self.tolerance {
                         let m = 0.5 * (lo + hi);
-                        let fm = field.value_along(ray, m).0;
+                        let fm = field.root_along(ray, m).0;
                         c.refinement_steps += 1;
-                        if fm.signum() == flo.signum() && fm != 0.0 { lo = m } else { hi = m }
+                        if fm.signum() == flo.signum() && fm != 0.0 {
+                            lo = m
+                        } else {
+                            hi = m
+                        }
                     }
                     return Some(0.5 * (lo + hi));
                 }

@@ -70,7 +70,11 @@ impl SolverKind {
 
     /// The solver, with tolerances scaled to a scene whose bounding radius is `scale`.
     pub fn build(self, scale: f64) -> Box<dyn Solver> {
-        let scale = if scale.is_finite() && scale > 0.0 { scale } else { 1.0 };
+        let scale = if scale.is_finite() && scale > 0.0 {
+            scale
+        } else {
+            1.0
+        };
         match self {
             SolverKind::Interval => Box::new(IntervalSolver::new(scale * 1e-7)),
             SolverKind::Blinn => Box::new(BlinnSolver::new(scale * 1e-12)),
@@ -102,9 +106,13 @@ impl FromStr for SolverKind {
         match s {
             "interval" => Ok(SolverKind::Interval),
             "blinn" => Ok(SolverKind::Blinn),
-            "march" => Ok(SolverKind::March { step: SolverKind::DEFAULT_MARCH_STEP }),
+            "march" => Ok(SolverKind::March {
+                step: SolverKind::DEFAULT_MARCH_STEP,
+            }),
             "reference" => Ok(SolverKind::Reference),
-            _ => Err(format!("unknown solver {s:?}: choose interval, blinn, march or reference")),
+            _ => Err(format!(
+                "unknown solver {s:?}: choose interval, blinn, march or reference"
+            )),
         }
     }
 }

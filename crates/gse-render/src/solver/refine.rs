@@ -40,7 +40,7 @@ pub fn refine(
         if b - a <= tolerance {
             break;
         }
-        let (f, df) = field.value_along(ray, t);
+        let (f, df) = field.root_along(ray, t);
         counters.refinement_steps += 1;
         if f == 0.0 {
             return t;

@@ -1,0 +1,325 @@
+//! The fast root function of an `inverse-power` GSE model without bumps.
+//!
+//! With f = (d_max / d_i)^k and g = 0, F = d_max^k · G where
+//!
+//! ```text
+//!     G(x) = Σ_i φ_i · h(d_i(x)),    h(u) = u^-k · (u − d).
+//! ```
+//!
+//! d_max^k > 0, so G has F's zero set and F's sign: the solver can isolate roots of G instead.
+//! G is a sum of terms that each depend on one distance only, and h has a simple shape:
+//! h' = u^(−k−1) ((1 − k) u + k d) vanishes only at u* = k d / (k − 1) (for k > 1), and
+//! h'' = k u^(−k−2) ((k − 1) u − (k + 1) d) only at u** = (k + 1) d / (k − 1). So the exact ranges
+//! of h and h' over a range of distances come from their values at the range's ends and at u*
+//! or u** when inside — a few flops per gravity point instead of a few dozen interval operations.
+//!
+//! Soundness without interval arithmetic per operation: every quantity is computed in f64 and
+//! then widened by a bound on its rounding error. With u = 2^-53, the distances carry at most
+//! 3u·S + 2u·|x| of error, where S is the sum of the magnitudes that went into them; h and h'
+//! carry at most 8u relative error at a given argument (a power, a subtraction, a product); a
+//! sum of n terms at most n·u·Σ|terms|. The widenings below use 32u, 64u and 4(n+2)u: several
+//! times those bounds. The soundness property tests hold this code against `Dual<Interval>`
+//! point enclosures.
+
+use crate::field::Enclosure;
+use crate::model::GseModel;
+use crate::ray::Ray;
+use glam::DVec3;
+use gse_interval::Interval;
+
+const U: f64 = f64::EPSILON * 0.5;
+/// Widening of a distance: 32u of the magnitudes it was computed from.
+const DIST_ERR: f64 = 32.0 * U;
+/// Relative widening of h and h' at a point.
+const TERM_ERR: f64 = 64.0 * U;
+
+/// The precomputed sum Σ φ_i h(d_i). See the module docs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PowerSum {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    zs: Vec<f64>,
+    weights: Vec<f64>,
+    /// Σ |p_i|₁, for distance error bounds.
+    magnitudes: Vec<f64>,
+    k: f64,
+    /// k as an integer when it is one (then powers are exact-ish products, and faster).
+    k_int: Option<i32>,
+    size: f64,
+}
+
+/// A range of distances with the ranges of their slope.
+#[derive(Clone, Copy, Debug)]
+struct DistanceRange {
+    lo: f64,
+    hi: f64,
+    slope_lo: f64,
+    slope_hi: f64,
+}
+
+impl PowerSum {
+    /// The root function of `model`, if it is `inverse-power` without bumps (else `None`).
+    pub fn of(model: &GseModel) -> Option<PowerSum> {
+        use crate::model::{BumpFn, ShapeFamily};
+        if model.shape().family() != ShapeFamily::InversePower
+            || model.bump() != BumpFn::None
+            || model.points().len() < 2
+        {
+            return None;
+        }
+        let k = model.shape().param()?;
+        let pts = model.points();
+        Some(PowerSum {
+            xs: pts.iter().map(|p| p.position().x).collect(),
+            ys: pts.iter().map(|p| p.position().y).collect(),
+            zs: pts.iter().map(|p| p.position().z).collect(),
+            weights: pts.iter().map(|p| p.weight()).collect(),
+            magnitudes: pts
+                .iter()
+                .map(|p| p.position().abs().element_sum())
+                .collect(),
+            k,
+            k_int: (k.fract() == 0.0 && k <= 64.0).then_some(k as i32),
+            size: model.size(),
+        })
+    }
+
+    /// u^(−k−extra); small integer powers as products (libm's powi is an out-of-line call).
+    fn pow_neg(&self, u: f64, extra: i32) -> f64 {
+        match self.k_int.map(|k| k + extra) {
+            Some(1) => 1.0 / u,
+            Some(2) => 1.0 / (u * u),
+            Some(3) => 1.0 / (u * u * u),
+            Some(4) => {
+                let u2 = u * u;
+                1.0 / (u2 * u2)
+            }
+            Some(n) => u.powi(-n),
+            None => u.powf(-(self.k + f64::from(extra))),
+        }
+    }
+
+    /// h(u) = u^-k (u − d).
+    fn h(&self, u: f64) -> f64 {
+        if u == 0.0 {
+            return f64::NEG_INFINITY;
+        }
+        self.pow_neg(u, 0) * (u - self.size)
+    }
+
+    /// h'(u) = u^(−k−1) ((1 − k) u + k d).
+    fn dh(&self, u: f64) -> f64 {
+        if u == 0.0 {
+            return f64::INFINITY;
+        }
+        self.pow_neg(u, 1) * ((1.0 - self.k) * u + self.k * self.size)
+    }
+
+    /// The range of h over [lo, hi], widened for rounding.
+    fn h_range(&self, lo: f64, hi: f64) -> (f64, f64) {
+        let (a, b) = (self.h(lo), self.h(hi));
+        let (min, mut max) = (a.min(b), a.max(b));
+        if self.k > 1.0 {
+            let peak = self.k * self.size / (self.k - 1.0);
+            if lo < peak && peak < hi {
+                max = self.h(peak);
+            }
+        }
+        (widen_down(min), widen_up(max))
+    }
+
+    /// The range of h' over [lo, hi], widened for rounding.
+    fn dh_range(&self, lo: f64, hi: f64) -> (f64, f64) {
+        let (a, b) = (self.dh(lo), self.dh(hi));
+        let (mut min, max) = (a.min(b), a.max(b));
+        if self.k > 1.0 {
+            let trough = (self.k + 1.0) * self.size / (self.k - 1.0);
+            if lo < trough && trough < hi {
+                min = self.dh(trough);
+            }
+        }
+        (widen_down(min), widen_up(max))
+    }
+
+    /// The distance from gravity point `i` to the point `x`, as [lo, hi].
+    fn point_distance(&self, i: usize, x: DVec3, x_mag: f64) -> (f64, f64) {
+        let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
+        let d = r.length();
+        let err = DIST_ERR * (x_mag + self.magnitudes[i] + d) + f64::MIN_POSITIVE;
+        ((d - err).max(0.0), d + err)
+    }
+
+    /// The distance from gravity point `i` to the segment `t` of `ray`, and its slope range.
+    fn distance(&self, i: usize, ray: &Ray, speed: f64, vv: f64, t: Interval) -> DistanceRange {
+        let (a, b) = (t.lo(), t.hi());
+        let (o, v) = (ray.origin, ray.dir);
+        let w = DVec3::new(o.x - self.xs[i], o.y - self.ys[i], o.z - self.zs[i]);
+        let at = |s: f64| (w + v * s).length();
+        let (da, db) = (at(a), at(b));
+        // The magnitudes these distances were computed from: their error is a few u of this.
+        let scale = o.abs().element_sum()
+            + self.magnitudes[i]
+            + (a.abs() + b.abs()) * v.abs().element_sum();
+        let err = DIST_ERR * (scale + da + db) + f64::MIN_POSITIVE;
+        let wv = w.dot(v);
+        let vertex = -wv / vv;
+        let slack = 1e-9 * (vertex.abs() + a.abs() + b.abs());
+        let near = if vertex < a - slack {
+            da
+        } else if vertex > b + slack {
+            db
+        } else {
+            // The distance from the whole line: a lower bound wherever the vertex lies.
+            w.cross(v).length() / speed
+        };
+        let lo = (near - err).max(0.0);
+        let hi = da.max(db) + err;
+        // d'(s) = ((x(s) − p)·v) / d(s) is non-decreasing; near the point it is ill-conditioned
+        // and only |d'| ≤ |v| is used.
+        let slope = |s: f64, ds: f64| -> (f64, f64) {
+            if ds <= 1e6 * err {
+                return (-speed, speed);
+            }
+            let num = wv + s * vv;
+            let e = (DIST_ERR * (scale * speed + s.abs() * vv) + speed * err) / ds;
+            let m = num / ds;
+            ((m - 2.0 * e).max(-speed), (m + 2.0 * e).min(speed))
+        };
+        let (slope_lo, _) = slope(a, da);
+        let (_, slope_hi) = slope(b, db);
+        DistanceRange {
+            lo,
+            hi,
+            slope_lo,
+            slope_hi,
+        }
+    }
+
+    /// Encloses G and G' over the segment `t`, intersecting G with its mean-value form.
+    pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        let vv = ray.dir.length_squared();
+        let speed = vv.sqrt() * (1.0 + 4.0 * U);
+        let (mut f_lo, mut f_hi, mut mag) = (0.0, 0.0, 0.0);
+        let (mut d_lo, mut d_hi, mut dmag) = (0.0, 0.0, 0.0);
+        for i in 0..self.weights.len() {
+            let phi = self.weights[i];
+            if phi == 0.0 {
+                continue;
+            }
+            let d = self.distance(i, ray, speed, vv, t);
+            let (hl, hh) = self.h_range(d.lo, d.hi);
+            let (tl, th) = if phi > 0.0 {
+                (phi * hl, phi * hh)
+            } else {
+                (phi * hh, phi * hl)
+            };
+            f_lo += tl;
+            f_hi += th;
+            mag += finite_mag(tl, th);
+            // φ · h'(U) · D' as an interval product.
+            let (gl, gh) = self.dh_range(d.lo, d.hi);
+            let (pl, ph) = product_range((gl, gh), (d.slope_lo, d.slope_hi));
+            let (pl, ph) = if phi > 0.0 {
+                (phi * pl, phi * ph)
+            } else {
+                (phi * ph, phi * pl)
+            };
+            d_lo += pl;
+            d_hi += ph;
+            dmag += finite_mag(pl, ph);
+        }
+        let n = self.weights.len() as f64;
+        let f = sum_interval(f_lo, f_hi, mag, n);
+        let df = sum_interval(d_lo, d_hi, dmag, n);
+        let natural = Enclosure { f, df };
+        let m = t.mid();
+        let at_mid = self.value_enclosure(ray, m);
+        if at_mid.is_empty() || df.is_empty() {
+            return natural;
+        }
+        let centred = at_mid + df * (t - m);
+        let f = natural.f.intersection(centred);
+        Enclosure {
+            f: if f.is_empty() { natural.f } else { f },
+            df,
+        }
+    }
+
+    /// Encloses G at the exact parameter `t`.
+    pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        // x(t) is rounded; its error is covered by the distance widening, which counts the
+        // magnitudes of o and t·v.
+        let x = ray.at(t);
+        let x_mag = ray.origin.abs().element_sum()
+            + (t * ray.dir).abs().element_sum()
+            + x.abs().element_sum();
+        let (mut lo, mut hi, mut mag) = (0.0, 0.0, 0.0);
+        for i in 0..self.weights.len() {
+            let phi = self.weights[i];
+            if phi == 0.0 {
+                continue;
+            }
+            let (dl, dh) = self.point_distance(i, x, x_mag);
+            let (hl, hh) = self.h_range(dl, dh);
+            let (tl, th) = if phi > 0.0 {
+                (phi * hl, phi * hh)
+            } else {
+                (phi * hh, phi * hl)
+            };
+            lo += tl;
+            hi += th;
+            mag += finite_mag(tl, th);
+        }
+        sum_interval(lo, hi, mag, self.weights.len() as f64)
+    }
+
+    /// G and dG/dt at `t` (plain f64, for refinement).
+    pub fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        let x = ray.at(t);
+        let (mut g, mut dg) = (0.0, 0.0);
+        for i in 0..self.weights.len() {
+            let phi = self.weights[i];
+            if phi == 0.0 {
+                continue;
+            }
+            let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
+            let u = r.length();
+            g += phi * self.h(u);
+            dg += phi * self.dh(u) * (r.dot(ray.dir) / u);
+        }
+        (g, dg)
+    }
+}
+
+/// A sum of `n` terms accumulated in f64 as [lo, hi], widened by its rounding bound.
+fn sum_interval(lo: f64, hi: f64, mag: f64, n: f64) -> Interval {
+    let e = 4.0 * (n + 2.0) * U * mag;
+    if lo.is_nan() || hi.is_nan() {
+        return Interval::ENTIRE;
+    }
+    Interval::new(lo - e, hi + e).unwrap_or(Interval::ENTIRE)
+}
+
+/// The range of the product of two ranges, from the four corner products (0 · ∞ = 0), widened by
+/// one rounding.
+fn product_range((a, b): (f64, f64), (c, d): (f64, f64)) -> (f64, f64) {
+    let p = |x: f64, y: f64| if x == 0.0 || y == 0.0 { 0.0 } else { x * y };
+    let (p1, p2, p3, p4) = (p(a, c), p(a, d), p(b, c), p(b, d));
+    let lo = p1.min(p2).min(p3.min(p4));
+    let hi = p1.max(p2).max(p3.max(p4));
+    (widen_down(lo), widen_up(hi))
+}
+
+/// The larger finite magnitude of two bounds (infinite bounds carry no rounding error).
+fn finite_mag(a: f64, b: f64) -> f64 {
+    let m = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
+    m(a).max(m(b))
+}
+
+fn widen_down(x: f64) -> f64 {
+    x - TERM_ERR * x.abs()
+}
+
+fn widen_up(x: f64) -> f64 {
+    x + TERM_ERR * x.abs()
+}
