@@ -1,0 +1,314 @@
+//! The editing state: the scene, the one GSE model being edited, the selection, undo history and
+//! whether there are unsaved changes. Every edit goes through the model types' own constructors,
+//! so the viewer validates values exactly as scene files do.
+
+use crate::history::History;
+use glam::DVec3;
+use gse_core::scene::{Light, Material, Scene, SceneError};
+use gse_core::{AnyField, BumpFn, GravityPoint, GseModel, ModelError, ShapeFn};
+use std::path::{Path, PathBuf};
+
+/// The editor's state. See the module docs.
+pub struct Editor {
+    scene: Scene,
+    path: Option<PathBuf>,
+    dirty: bool,
+    history: History,
+    /// The selected gravity point of the edited model.
+    pub selected: Option<usize>,
+    /// The last refused edit, shown to the user.
+    pub error: Option<String>,
+    /// Counts changes to the scene, so views know when to redraw.
+    generation: u64,
+}
+
+impl Editor {
+    /// Edits `scene`, loaded from `path` if it came from a file.
+    pub fn new(scene: Scene, path: Option<PathBuf>) -> Editor {
+        Editor {
+            scene,
+            path,
+            dirty: false,
+            history: History::default(),
+            selected: None,
+            error: None,
+            generation: 0,
+        }
+    }
+
+    /// The scene as edited.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The file the scene is saved to.
+    pub fn path(&self) -> Option<&Path> {
+        self.path.as_deref()
+    }
+
+    /// Whether there are unsaved changes.
+    pub fn is_dirty(&self) -> bool {
+        self.dirty
+    }
+
+    /// Increases with every change.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// The index of the object being edited: the first GSE model.
+    pub fn object_index(&self) -> Option<usize> {
+        self.scene
+            .objects
+            .iter()
+            .position(|o| matches!(o.field, AnyField::Gse(_)))
+    }
+
+    /// The GSE model being edited.
+    pub fn model(&self) -> Option<&GseModel> {
+        self.object_index()
+            .and_then(|i| match &self.scene.objects[i].field {
+                AnyField::Gse(m) => Some(m),
+                _ => None,
+            })
+    }
+
+    /// Whether undo / redo have anything to do.
+    pub fn can_undo(&self) -> bool {
+        self.history.can_undo()
+    }
+
+    /// See [`Editor::can_undo`].
+    pub fn can_redo(&self) -> bool {
+        self.history.can_redo()
+    }
+
+    fn changed(&mut self) {
+        self.dirty = true;
+        self.generation += 1;
+        self.error = None;
+    }
+
+    /// Replaces the edited model with `f(model)` if that is valid; records an undo step when
+    /// `record` (a drag records once, at its start). Returns whether the edit was taken.
+    fn edit_model(
+        &mut self,
+        record: bool,
+        f: impl FnOnce(&GseModel) -> Result<GseModel, ModelError>,
+    ) -> bool {
+        let Some(i) = self.object_index() else {
+            return false;
+        };
+        let AnyField::Gse(m) = &self.scene.objects[i].field else {
+            return false;
+        };
+        match f(m) {
+            Ok(new) => {
+                if record {
+                    self.history.record(self.scene.clone());
+                }
+                self.scene.objects[i].field = AnyField::Gse(new);
+                self.changed();
+                true
+            }
+            Err(e) => {
+                self.error = Some(e.to_string());
+                false
+            }
+        }
+    }
+
+    fn rebuild(m: &GseModel, points: Vec<GravityPoint>) -> Result<GseModel, ModelError> {
+        GseModel::new(points, m.size(), m.shape(), m.bump())
+    }
+
+    /// Records an undo step for a drag that is starting.
+    pub fn begin_drag(&mut self) {
+        self.history.record(self.scene.clone());
+    }
+
+    /// Moves point `i`; `record` adds an undo step (false while dragging).
+    pub fn move_point(&mut self, i: usize, position: DVec3, record: bool) -> bool {
+        self.edit_model(record, |m| {
+            let mut pts = m.points().to_vec();
+            let p = pts
+                .get(i)
+                .ok_or_else(|| ModelError::new("points", format!("has no point {i}")))?;
+            pts[i] = GravityPoint::new(position, p.weight())?;
+            Self::rebuild(m, pts)
+        })
+    }
+
+    /// Sets the weight of point `i`.
+    pub fn set_weight(&mut self, i: usize, weight: f64, record: bool) -> bool {
+        self.edit_model(record, |m| {
+            let mut pts = m.points().to_vec();
+            let p = pts
+                .get(i)
+                .ok_or_else(|| ModelError::new("points", format!("has no point {i}")))?;
+            pts[i] = GravityPoint::new(p.position(), weight)?;
+            Self::rebuild(m, pts)
+        })
+    }
+
+    /// Adds a point of weight 1 beside the model's centroid and selects it.
+    pub fn add_point(&mut self) -> bool {
+        let ok = self.edit_model(true, |m| {
+            let n = m.points().len() as f64;
+            let c = m.points().iter().fold(DVec3::ZERO, |s, p| s + p.position()) / n;
+            let mut pts = m.points().to_vec();
+            pts.push(GravityPoint::new(
+                c + DVec3::new(m.size() * 0.5, m.size() * 0.25, 0.0),
+                1.0,
+            )?);
+            Self::rebuild(m, pts)
+        });
+        if ok {
+            self.selected = self.model().map(|m| m.points().len() - 1);
+        }
+        ok
+    }
+
+    /// Duplicates point `i`, a little to the side (coincident points are not allowed), and
+    /// selects the copy.
+    pub fn duplicate(&mut self, i: usize) -> bool {
+        let ok = self.edit_model(true, |m| {
+            let p = *m
+                .points()
+                .get(i)
+                .ok_or_else(|| ModelError::new("points", format!("has no point {i}")))?;
+            let mut pts = m.points().to_vec();
+            pts.push(GravityPoint::new(
+                p.position() + DVec3::new(m.size() * 0.3, 0.0, 0.0),
+                p.weight(),
+            )?);
+            Self::rebuild(m, pts)
+        });
+        if ok {
+            self.selected = self.model().map(|m| m.points().len() - 1);
+        }
+        ok
+    }
+
+    /// Deletes point `i` (not the last one).
+    pub fn delete(&mut self, i: usize) -> bool {
+        let ok = self.edit_model(true, |m| {
+            let mut pts = m.points().to_vec();
+            if i >= pts.len() {
+                return Err(ModelError::new("points", format!("has no point {i}")));
+            }
+            pts.remove(i);
+            Self::rebuild(m, pts)
+        });
+        if ok {
+            self.selected = None;
+        }
+        ok
+    }
+
+    /// Sets the size d.
+    pub fn set_size(&mut self, size: f64, record: bool) -> bool {
+        self.edit_model(record, |m| {
+            GseModel::new(m.points().to_vec(), size, m.shape(), m.bump())
+        })
+    }
+
+    /// Sets the shape function.
+    pub fn set_shape(&mut self, shape: ShapeFn, record: bool) -> bool {
+        self.edit_model(record, |m| {
+            GseModel::new(m.points().to_vec(), m.size(), shape, m.bump())
+        })
+    }
+
+    /// Sets the bump function.
+    pub fn set_bump(&mut self, bump: BumpFn, record: bool) -> bool {
+        self.edit_model(record, |m| {
+            GseModel::new(m.points().to_vec(), m.size(), m.shape(), bump)
+        })
+    }
+
+    /// Replaces the first light (or adds one).
+    pub fn set_light(&mut self, light: Light, record: bool) {
+        if record {
+            self.history.record(self.scene.clone());
+        }
+        match self.scene.lights.first_mut() {
+            Some(l) => *l = light,
+            None => self.scene.lights.push(light),
+        }
+        self.changed();
+    }
+
+    /// Replaces the edited object's material (adding it to the scene if it had the default).
+    pub fn set_material(&mut self, material: Material, record: bool) {
+        let Some(i) = self.object_index() else { return };
+        if record {
+            self.history.record(self.scene.clone());
+        }
+        let idx = self.scene.objects[i].material;
+        if idx == 0 {
+            self.scene.materials.push(material);
+            self.scene.objects[i].material = self.scene.materials.len() - 1;
+        } else {
+            self.scene.materials[idx] = material;
+        }
+        self.changed();
+    }
+
+    /// Reports a refused value from a field the model types did not see (a light, a material).
+    pub fn refuse(&mut self, e: ModelError) {
+        self.error = Some(e.to_string());
+    }
+
+    /// Undoes the last edit.
+    pub fn undo(&mut self) {
+        if let Some(s) = self.history.undo(self.scene.clone()) {
+            self.scene = s;
+            self.clamp_selection();
+            self.changed();
+        }
+    }
+
+    /// Redoes the last undone edit.
+    pub fn redo(&mut self) {
+        if let Some(s) = self.history.redo(self.scene.clone()) {
+            self.scene = s;
+            self.clamp_selection();
+            self.changed();
+        }
+    }
+
+    fn clamp_selection(&mut self) {
+        let n = self.model().map_or(0, |m| m.points().len());
+        if self.selected.is_some_and(|s| s >= n) {
+            self.selected = None;
+        }
+    }
+
+    /// Opens a scene file, replacing the current scene (the caller confirms unsaved changes).
+    pub fn open(&mut self, path: &Path) -> Result<(), SceneError> {
+        let scene = Scene::load(path)?;
+        let generation = self.generation + 1;
+        *self = Editor::new(scene, Some(path.to_path_buf()));
+        self.generation = generation;
+        Ok(())
+    }
+
+    /// Saves to `path` atomically and remembers it.
+    pub fn save(&mut self, path: &Path) -> Result<(), SceneError> {
+        self.scene.save(path)?;
+        self.path = Some(path.to_path_buf());
+        self.dirty = false;
+        Ok(())
+    }
+
+    /// The window title: the file name, with `*` for unsaved changes.
+    pub fn title(&self) -> String {
+        let name = self
+            .path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map_or("untitled".into(), |n| n.to_string_lossy().into_owned());
+        format!("GSE — {name}{}", if self.dirty { " *" } else { "" })
+    }
+}

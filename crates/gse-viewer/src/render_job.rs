@@ -1,0 +1,195 @@
+//! Progressive rendering on worker threads. The UI submits a job for every change (scene, view,
+//! size); the worker renders it in passes — one sample per 8×8 block, then per 4×4 block (both
+//! without shadows), then every pixel with shadows — sending tiles back as they finish. A new job cancels the one in flight at once
+//! (its flag is checked every tile row), and every tile carries its job's generation so that the
+//! UI never shows a tile of a stale image. The UI thread never waits on a render.
+
+use gse_core::scene::Scene;
+use gse_render::{Counters, RenderOptions, Renderer, SolverKind, TileResult};
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::time::{Duration, Instant};
+
+/// The block sizes of the passes, coarse to full resolution.
+pub const PASSES: [u32; 3] = [8, 4, 1];
+
+/// What to render.
+#[derive(Clone)]
+pub struct Job {
+    /// Tags everything sent back for this job.
+    pub generation: u64,
+    /// The scene, with the view's camera.
+    pub scene: Scene,
+    /// Size in pixels.
+    pub width: u32,
+    /// Size in pixels.
+    pub height: u32,
+}
+
+/// What the worker sends back.
+pub enum Message {
+    /// A finished tile of pass `pass` (an index into [`PASSES`]).
+    Tile {
+        /// The job.
+        generation: u64,
+        /// The pass.
+        pass: usize,
+        /// The pixels.
+        result: TileResult,
+    },
+    /// Pass `pass` is complete.
+    PassDone {
+        /// The job.
+        generation: u64,
+        /// The pass.
+        pass: usize,
+        /// Time since the job was taken up.
+        elapsed: Duration,
+        /// The pass's work.
+        counters: Counters,
+    },
+}
+
+/// The handle the UI keeps: submit jobs, poll messages.
+pub struct RenderService {
+    jobs: Sender<(Job, Arc<AtomicBool>)>,
+    messages: Receiver<Message>,
+    cancel: Arc<AtomicBool>,
+}
+
+impl RenderService {
+    /// Starts the worker; `wake` is called whenever a message is ready (to request a repaint).
+    pub fn new(wake: impl Fn() + Send + Sync + 'static) -> RenderService {
+        let (jobs, job_rx) = channel::<(Job, Arc<AtomicBool>)>();
+        let (msg_tx, messages) = channel();
+        let wake = Arc::new(wake);
+        std::thread::Builder::new()
+            .name("gse-render".into())
+            .spawn(move || worker(job_rx, msg_tx, wake))
+            .expect("the render thread starts");
+        RenderService {
+            jobs,
+            messages,
+            cancel: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    /// Renders `job`, cancelling the job in flight.
+    pub fn submit(&mut self, job: Job) {
+        self.cancel.store(true, Ordering::Relaxed);
+        self.cancel = Arc::new(AtomicBool::new(false));
+        // The worker outlives the service only if sending fails, which means it is gone.
+        let _ = self.jobs.send((job, self.cancel.clone()));
+    }
+
+    /// The messages that have arrived.
+    pub fn poll(&self) -> Vec<Message> {
+        self.messages.try_iter().collect()
+    }
+}
+
+impl Drop for RenderService {
+    fn drop(&mut self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Wakes the UI, at most every few milliseconds for tiles: a wake takes the UI context's lock,
+/// and one per tile would make the workers wait on the UI thread's frame.
+struct Waker {
+    wake: Arc<dyn Fn() + Send + Sync>,
+    start: Instant,
+    last: AtomicU64,
+}
+
+impl Waker {
+    const INTERVAL_MICROS: u64 = 8_000;
+
+    fn wake(&self) {
+        (self.wake)();
+    }
+
+    fn maybe_wake(&self) {
+        let now = self.start.elapsed().as_micros() as u64;
+        let last = self.last.load(Ordering::Relaxed);
+        if now.saturating_sub(last) >= Self::INTERVAL_MICROS
+            && self
+                .last
+                .compare_exchange(last, now, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
+        {
+            (self.wake)();
+        }
+    }
+}
+
+fn worker(
+    jobs: Receiver<(Job, Arc<AtomicBool>)>,
+    out: Sender<Message>,
+    wake: Arc<dyn Fn() + Send + Sync>,
+) {
+    let waker = Waker {
+        wake,
+        start: Instant::now(),
+        last: AtomicU64::new(0),
+    };
+    while let Ok(mut next) = jobs.recv() {
+        // Only the newest job matters.
+        while let Ok(newer) = jobs.try_recv() {
+            next = newer;
+        }
+        let (job, cancel) = next;
+        let start = Instant::now();
+        // The coarse passes skip shadow rays: they are there to follow the edit at once; the
+        // full-resolution pass is the finished image.
+        let options = |shadows| RenderOptions {
+            width: job.width,
+            height: job.height,
+            solver: SolverKind::Interval,
+            shadows,
+            threads: None,
+        };
+        let quick = Renderer::new(&job.scene, options(false));
+        let full = Renderer::new(&job.scene, options(true));
+        let tiles = full.tiles();
+        for (pass, &step) in PASSES.iter().enumerate() {
+            let renderer = if step == 1 { &full } else { &quick };
+            let results: Vec<Option<Counters>> = tiles
+                .par_iter()
+                .map(|&t| {
+                    let r = renderer.render_tile(t, step, &cancel).ok()?;
+                    let counters = r.counters;
+                    out.send(Message::Tile {
+                        generation: job.generation,
+                        pass,
+                        result: r,
+                    })
+                    .ok()?;
+                    waker.maybe_wake();
+                    Some(counters)
+                })
+                .collect();
+            if cancel.load(Ordering::Relaxed) || results.iter().any(Option::is_none) {
+                break;
+            }
+            let mut counters = Counters::default();
+            for c in results.into_iter().flatten() {
+                counters += c;
+            }
+            if out
+                .send(Message::PassDone {
+                    generation: job.generation,
+                    pass,
+                    elapsed: start.elapsed(),
+                    counters,
+                })
+                .is_err()
+            {
+                return;
+            }
+            waker.wake();
+        }
+    }
+}
