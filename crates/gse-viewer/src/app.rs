@@ -115,6 +115,18 @@ impl GseApp {
             && self.view.pass == Some(PASSES.len() - 1)
     }
 
+    /// Whether the cross-section shown is of the current state.
+    pub fn slice_ready(&self) -> bool {
+        self.slice_job.is_none()
+            && self.slice_texture.as_ref().is_some_and(|(k, _)| {
+                *k == (
+                    self.editor.generation(),
+                    self.slice_axis,
+                    self.slice_at.to_bits(),
+                )
+            })
+    }
+
     /// The image shown in the 3D view (sRGB).
     pub fn view_image(&self) -> &ColorImage {
         &self.view.image
@@ -159,19 +171,17 @@ impl GseApp {
                 Message::Tile {
                     generation,
                     pass,
-                    result,
+                    tile,
+                    rgb,
                 } if generation == self.view.generation => {
                     let w = self.view.image.size[0];
-                    for yy in 0..result.tile.h {
-                        for xx in 0..result.tile.w {
-                            let p = result.pixels[(yy * result.tile.w + xx) as usize].rgba;
-                            let [r, g, b] =
-                                [0, 1, 2].map(|k| gse_render::shade::linear_to_srgb8(p[k]));
-                            let idx =
-                                (result.tile.y + yy) as usize * w + (result.tile.x + xx) as usize;
-                            if let Some(px) = self.view.image.pixels.get_mut(idx) {
-                                *px = Color32::from_rgb(r, g, b);
-                            }
+                    for yy in 0..tile.h {
+                        let row = (tile.y + yy) as usize * w + tile.x as usize;
+                        let src = &rgb[(yy * tile.w) as usize..((yy + 1) * tile.w) as usize];
+                        if let Some(dst) =
+                            self.view.image.pixels.get_mut(row..row + tile.w as usize)
+                        {
+                            dst.copy_from_slice(src);
                         }
                     }
                     if self.view.pass != Some(pass) && pass > self.view.pass.map_or(0, |p| p + 1) {
@@ -780,7 +790,7 @@ impl eframe::App for GseApp {
             .default_size(330.0)
             .show(ui, |ui| self.side_panel(ui));
         egui::Panel::right("slice")
-            .default_size(240.0)
+            .exact_size(250.0)
             .show(ui, |ui| self.slice_panel(ui));
         egui::CentralPanel::default().show(ui, |ui| self.view_3d(ui));
         self.dialogs(&ctx);

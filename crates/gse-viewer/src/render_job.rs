@@ -1,11 +1,13 @@
 //! Progressive rendering on worker threads. The UI submits a job for every change (scene, view,
-//! size); the worker renders it in passes — one sample per 8×8 block, then per 4×4 block (both
+//! size); the worker renders it in passes — one sample per 16×16 block, then per 4×4 block (both
 //! without shadows), then every pixel with shadows — sending tiles back as they finish. A new job cancels the one in flight at once
 //! (its flag is checked every tile row), and every tile carries its job's generation so that the
 //! UI never shows a tile of a stale image. The UI thread never waits on a render.
 
+use eframe::egui::Color32;
 use gse_core::scene::Scene;
-use gse_render::{Counters, RenderOptions, Renderer, SolverKind, TileResult};
+use gse_render::shade::linear_to_srgb8;
+use gse_render::{Counters, RenderOptions, Renderer, SolverKind, Tile, TileResult};
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -13,7 +15,7 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::time::{Duration, Instant};
 
 /// The block sizes of the passes, coarse to full resolution.
-pub const PASSES: [u32; 3] = [8, 4, 1];
+pub const PASSES: [u32; 3] = [16, 4, 1];
 
 /// What to render.
 #[derive(Clone)]
@@ -30,14 +32,16 @@ pub struct Job {
 
 /// What the worker sends back.
 pub enum Message {
-    /// A finished tile of pass `pass` (an index into [`PASSES`]).
+    /// A finished tile of pass `pass` (an index into [`PASSES`]), already in sRGB.
     Tile {
         /// The job.
         generation: u64,
         /// The pass.
         pass: usize,
-        /// The pixels.
-        result: TileResult,
+        /// Where it goes.
+        tile: Tile,
+        /// Its pixels, row-major within the tile.
+        rgb: Vec<Color32>,
     },
     /// Pass `pass` is complete.
     PassDone {
@@ -94,6 +98,24 @@ impl Drop for RenderService {
     fn drop(&mut self) {
         self.cancel.store(true, Ordering::Relaxed);
     }
+}
+
+/// A tile's pixels in sRGB, converted here on the worker rather than on the UI thread; a coarse
+/// pass repeats each sample over its block, so equal neighbours reuse one conversion.
+fn to_srgb(r: &TileResult) -> Vec<Color32> {
+    let mut last: Option<([f32; 4], Color32)> = None;
+    r.pixels
+        .iter()
+        .map(|p| match last {
+            Some((rgba, c)) if rgba == p.rgba => c,
+            _ => {
+                let [red, green, blue] = [0, 1, 2].map(|k| linear_to_srgb8(p.rgba[k]));
+                let c = Color32::from_rgb(red, green, blue);
+                last = Some((p.rgba, c));
+                c
+            }
+        })
+        .collect()
 }
 
 /// Wakes the UI, at most every few milliseconds for tiles: a wake takes the UI context's lock,
@@ -161,10 +183,12 @@ fn worker(
                 .map(|&t| {
                     let r = renderer.render_tile(t, step, &cancel).ok()?;
                     let counters = r.counters;
+                    let rgb = to_srgb(&r);
                     out.send(Message::Tile {
                         generation: job.generation,
                         pass,
-                        result: r,
+                        tile: r.tile,
+                        rgb,
                     })
                     .ok()?;
                     waker.maybe_wake();

@@ -26,7 +26,7 @@ fn settle(h: &mut Harness<'static, GseApp>) {
     let start = Instant::now();
     loop {
         h.step();
-        if h.state().settled() {
+        if h.state().settled() && h.state().slice_ready() {
             h.step();
             return;
         }
