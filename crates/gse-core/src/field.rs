@@ -98,6 +98,34 @@ pub fn formula_enclosure<F: Formula>(field: &F, ray: &Ray, t: Interval) -> Enclo
     field.eval(ray.segment(t)).into()
 }
 
+/// The `Field` methods every field derives from its [`Formula`] the same way: value, gradient,
+/// value along a ray, point enclosure and generic enclosure. Used inside an `impl Field` block,
+/// so that each field states only what is its own (its tightened enclosure and its bounds).
+macro_rules! formula_field_methods {
+    () => {
+        fn value(&self, x: glam::DVec3) -> f64 {
+            $crate::field::Formula::eval(self, x.to_array())
+        }
+        fn gradient(&self, x: glam::DVec3) -> glam::DVec3 {
+            $crate::field::formula_gradient(self, x)
+        }
+        fn value_along(&self, ray: &$crate::Ray, t: f64) -> (f64, f64) {
+            $crate::field::formula_along(self, ray, t)
+        }
+        fn value_enclosure(&self, ray: &$crate::Ray, t: f64) -> gse_interval::Interval {
+            $crate::field::formula_value_enclosure(self, ray, t)
+        }
+        fn enclose_generic(
+            &self,
+            ray: &$crate::Ray,
+            t: gse_interval::Interval,
+        ) -> $crate::Enclosure {
+            $crate::field::formula_enclosure(self, ray, t)
+        }
+    };
+}
+pub(crate) use formula_field_methods;
+
 /// What every kind of field provides. Object-safe, so scenes can hold any field.
 pub trait Field: Send + Sync {
     /// F(x). Never NaN: at a point where F is undefined in the limit it is ±∞.

@@ -9,10 +9,7 @@
 
 use crate::bounds::{Ball, Bounds};
 use crate::distance::{SegmentDistance, segment_distance};
-use crate::field::{
-    Enclosure, Field, Formula, formula_along, formula_enclosure, formula_gradient,
-    formula_value_enclosure,
-};
+use crate::field::{Enclosure, Field, Formula};
 use crate::model::{BumpFn, GseModel, ShapeFamily};
 use crate::ray::Ray;
 use glam::DVec3;
@@ -163,28 +160,10 @@ impl Formula for GseModel {
 }
 
 impl Field for GseModel {
-    fn value(&self, x: DVec3) -> f64 {
-        self.eval(x.to_array())
-    }
-
-    fn gradient(&self, x: DVec3) -> DVec3 {
-        formula_gradient(self, x)
-    }
-
-    fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
-        formula_along(self, ray, t)
-    }
-
-    fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        formula_value_enclosure(self, ray, t)
-    }
+    crate::field::formula_field_methods!();
 
     fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         self.enclose_tight(ray, t)
-    }
-
-    fn enclose_generic(&self, ray: &Ray, t: Interval) -> Enclosure {
-        formula_enclosure(self, ray, t)
     }
 
     fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {

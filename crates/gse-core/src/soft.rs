@@ -8,10 +8,7 @@
 use crate::atoms::{Atom, blob_enclosure, blob_formula};
 use crate::bounds::{Ball, Bounds};
 use crate::error::{ModelError, finite, finite_vec, positive};
-use crate::field::{
-    Enclosure, Field, Formula, formula_along, formula_enclosure, formula_gradient,
-    formula_value_enclosure,
-};
+use crate::field::{Enclosure, Field, Formula};
 use crate::model::MAX_POINTS;
 use crate::ray::Ray;
 use glam::DVec3;
@@ -126,25 +123,10 @@ impl Formula for SoftObjects {
 }
 
 impl Field for SoftObjects {
-    fn value(&self, x: DVec3) -> f64 {
-        self.eval(x.to_array())
-    }
-    fn gradient(&self, x: DVec3) -> DVec3 {
-        formula_gradient(self, x)
-    }
+    crate::field::formula_field_methods!();
 
-    fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
-        formula_along(self, ray, t)
-    }
-
-    fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        formula_value_enclosure(self, ray, t)
-    }
     fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         blob_enclosure(self.threshold, &self.atoms, ray, t).centred(self, ray, t)
-    }
-    fn enclose_generic(&self, ray: &Ray, t: Interval) -> Enclosure {
-        formula_enclosure(self, ray, t)
     }
     /// The union of the atoms' balls of influence: outside all of them F = T > 0.
     fn bounds(&self) -> Option<Bounds> {
