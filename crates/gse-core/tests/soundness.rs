@@ -34,14 +34,18 @@ fn check(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestC
             "{name} enclosure is empty over {t}"
         );
     }
+    let centres = field.centres();
     for s in samples(t, 64) {
         let at: Enclosure = field.enclose_generic(ray, Interval::point(s));
         if at.f.is_empty() {
             // Exactly at a gravity point F is only a limit (±∞): nothing to compare there.
             continue;
         }
+        // Within 1e-6 of a gravity point or atom the distance has few correct digits in any
+        // arithmetic; there only boundedness is asked for (see `narrow`).
+        let near_centre = centres.iter().any(|c| (ray.at(s) - *c).length() < 1e-6);
         prop_assert!(
-            narrow(at.f),
+            near_centre || narrow(at.f),
             "point enclosure of F too wide at t = {s}: {}",
             at.f
         );
