@@ -7,9 +7,8 @@
 
 use crate::atoms::{Atom, blob_enclosure, blob_formula};
 use crate::bounds::{Ball, Bounds};
-use crate::error::{ModelError, finite_vec, negative, positive};
+use crate::error::{ModelError, count, finite_vec, negative, positive};
 use crate::field::{Enclosure, Field, Formula};
-use crate::model::MAX_POINTS;
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::{Dual, Interval, Real};
@@ -104,23 +103,14 @@ pub struct BlinnBlobs {
 }
 
 impl BlinnBlobs {
-    /// A molecule of 1 to [`MAX_POINTS`] atoms with threshold `T > 0`.
+    /// A molecule of 1 to [`MAX_POINTS`](crate::MAX_POINTS) atoms with threshold `T > 0`.
     pub fn new(atoms: Vec<BlinnAtom>, threshold: f64) -> Result<BlinnBlobs, ModelError> {
-        if atoms.is_empty() {
-            return Err(ModelError::new(
-                "atoms",
-                "is empty: a molecule needs at least one",
-            ));
-        }
-        if atoms.len() > MAX_POINTS {
-            return Err(ModelError::new(
-                "atoms",
-                format!(
-                    "has {} atoms; at most {MAX_POINTS} are allowed",
-                    atoms.len()
-                ),
-            ));
-        }
+        count(
+            "atoms",
+            atoms.len(),
+            "is empty: a molecule needs at least one",
+            "atoms",
+        )?;
         let threshold = positive("threshold", threshold)?;
         let share = TAIL_FRACTION / atoms.len() as f64;
         let atoms = atoms

@@ -2,7 +2,7 @@
 //! (SPEC §1). Every type here is valid by construction: constructors check their inputs and
 //! there is no other way to build one, so nothing downstream re-checks.
 
-use crate::error::{ModelError, finite, finite_vec, negative, positive, within};
+use crate::error::{ModelError, count, finite, finite_vec, negative, positive, within};
 use crate::power_sum::PowerSum;
 use glam::DVec3;
 
@@ -216,21 +216,12 @@ impl GseModel {
         shape: ShapeFn,
         bump: BumpFn,
     ) -> Result<GseModel, ModelError> {
-        if points.is_empty() {
-            return Err(ModelError::new(
-                "points",
-                "is empty: a model needs at least one",
-            ));
-        }
-        if points.len() > MAX_POINTS {
-            return Err(ModelError::new(
-                "points",
-                format!(
-                    "has {} gravity points; at most {MAX_POINTS} are allowed",
-                    points.len()
-                ),
-            ));
-        }
+        count(
+            "points",
+            points.len(),
+            "is empty: a model needs at least one",
+            "gravity points",
+        )?;
         let size = positive("size", size)?;
         if bump == BumpFn::None && points.iter().all(|p| p.weight == 0.0) {
             return Err(ModelError::new(

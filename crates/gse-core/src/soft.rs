@@ -7,9 +7,8 @@
 
 use crate::atoms::{Atom, blob_enclosure, blob_formula};
 use crate::bounds::{Ball, Bounds};
-use crate::error::{ModelError, finite, finite_vec, positive};
+use crate::error::{ModelError, count, finite, finite_vec, positive};
 use crate::field::{Enclosure, Field, Formula};
-use crate::model::MAX_POINTS;
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::{Dual, Interval, Real};
@@ -82,23 +81,14 @@ impl SoftObjects {
     /// Wyvill's default threshold.
     pub const DEFAULT_THRESHOLD: f64 = 0.5;
 
-    /// 1 to [`MAX_POINTS`] atoms with threshold `T > 0`.
+    /// 1 to [`MAX_POINTS`](crate::MAX_POINTS) atoms with threshold `T > 0`.
     pub fn new(atoms: Vec<SoftAtom>, threshold: f64) -> Result<SoftObjects, ModelError> {
-        if atoms.is_empty() {
-            return Err(ModelError::new(
-                "atoms",
-                "is empty: soft objects need at least one atom",
-            ));
-        }
-        if atoms.len() > MAX_POINTS {
-            return Err(ModelError::new(
-                "atoms",
-                format!(
-                    "has {} atoms; at most {MAX_POINTS} are allowed",
-                    atoms.len()
-                ),
-            ));
-        }
+        count(
+            "atoms",
+            atoms.len(),
+            "is empty: soft objects need at least one atom",
+            "atoms",
+        )?;
         Ok(SoftObjects {
             atoms,
             threshold: positive("threshold", threshold)?,
