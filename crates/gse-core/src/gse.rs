@@ -189,10 +189,14 @@ impl Field for GseModel {
 
     /// With every weight ≥ 0 and no bumps, the weighted average of the distances lies between
     /// the least and the greatest d_i over the points of positive weight, so the surface lies in
-    /// the union of the balls B(p_i, d) of those points (SPEC §1). Otherwise a far-field ball.
+    /// the union of the balls B(p_i, d) of those points (SPEC §1); for `inverse-power` models
+    /// those balls are shrunk further by [`crate::tight_balls`]. Otherwise a far-field ball.
     fn bounds(&self) -> Option<Bounds> {
         let pts = self.points();
         if self.bump() == BumpFn::None && pts.iter().all(|p| p.weight() >= 0.0) {
+            if let Some(g) = self.power_sum() {
+                return Some(Bounds::new(crate::tight_balls::tight_balls(self, g)));
+            }
             let balls = pts
                 .iter()
                 .filter(|p| p.weight() > 0.0)

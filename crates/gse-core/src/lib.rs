@@ -41,6 +41,7 @@ mod ray;
 pub mod rng;
 pub mod scene;
 mod soft;
+mod tight_balls;
 
 pub use blinn::{BlinnAtom, BlinnBlobs};
 pub use bounds::{Ball, Bounds};

@@ -100,7 +100,7 @@ impl PowerSum {
     }
 
     /// h(u) = u^-k (u − d).
-    fn h(&self, u: f64) -> f64 {
+    pub(crate) fn h(&self, u: f64) -> f64 {
         if u == 0.0 {
             return f64::NEG_INFINITY;
         }
@@ -116,7 +116,7 @@ impl PowerSum {
     }
 
     /// The range of h over [lo, hi], widened for rounding.
-    fn h_range(&self, lo: f64, hi: f64) -> (f64, f64) {
+    pub(crate) fn h_range(&self, lo: f64, hi: f64) -> (f64, f64) {
         let (a, b) = (self.h(lo), self.h(hi));
         let (min, mut max) = (a.min(b), a.max(b));
         if self.k > 1.0 {

@@ -155,3 +155,76 @@ proptest! {
         }
     }
 }
+
+/// A positive `inverse-power` model: the case whose balls `bounds` shrinks.
+fn positive_inverse_power() -> impl Strategy<Value = GseModel> {
+    (
+        prop::collection::vec((vec3(1.0), 0.05..1.0f64), 2..24),
+        0.1..0.9f64,
+        0.5..4.0f64,
+    )
+        .prop_filter_map("coincident points", |(pts, d, k)| {
+            let pts = pts
+                .into_iter()
+                .map(|(p, w)| GravityPoint::new(p, w).unwrap())
+                .collect();
+            let shape = ShapeFn::new(ShapeFamily::InversePower, k).ok()?;
+            GseModel::new(pts, d, shape, BumpFn::None).ok()
+        })
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 64, failure_persistence: None, ..Config::default() })]
+
+    /// Along rays out of each gravity point the last sign change of F before distance d is a
+    /// surface point at the edge of that point's part of the surface: where a too-small ball
+    /// would cut it off.
+    #[test]
+    fn the_shrunk_balls_hold_the_surface_where_it_reaches_furthest(model in positive_inverse_power(), angles in prop::collection::vec((0.0..6.3f64, 0.0..3.15f64), 16)) {
+        let d = model.size();
+        let field = AnyField::Gse(model.clone());
+        let bounds = field.bounds().expect("positive weights are bounded");
+        prop_assert_eq!(bounds.balls().len(), model.points().len());
+        for p in model.points() {
+            for &(a, b) in &angles {
+                let dir = unit(a, b);
+                // Scan outwards from the point (F = −∞ there) for the last crossing.
+                let steps = 64;
+                let at = |s: usize| p.position() + dir * (d * s as f64 / steps as f64);
+                let mut last = None;
+                let mut f0 = field.value(at(1));
+                for s in 1..steps {
+                    let f1 = field.value(at(s + 1));
+                    if f0.signum() != f1.signum() {
+                        last = root_between(&field, at(s), at(s + 1));
+                    }
+                    f0 = f1;
+                }
+                if let Some(x) = last {
+                    prop_assert!(bounds.balls().iter().any(|ball|
+                        (x - ball.centre).length() <= ball.radius * (1.0 + 1e-9) + 1e-12),
+                        "surface point {x} outside the shrunk balls");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_balls_of_a_grid_of_positive_points_are_shrunk_well_inside_d() {
+    let mut pts = Vec::new();
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                let p = DVec3::new(i as f64, j as f64, k as f64) * (2.0 / 3.0) - 1.0;
+                pts.push(GravityPoint::new(p, 1.0).unwrap());
+            }
+        }
+    }
+    let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
+    let m = GseModel::new(pts, 0.35, shape, BumpFn::None).unwrap();
+    let bounds = m.bounds().unwrap();
+    let largest = bounds.balls().iter().map(|b| b.radius).fold(0.0, f64::max);
+    // The spheres of this model have radius about 0.2; d = 0.35 lets the balls overlap.
+    assert!(largest < 0.3, "largest radius {largest}");
+}
