@@ -100,7 +100,8 @@ fn pair_distances(live: &[(glam::DVec3, f64)]) -> Vec<(f64, f64)> {
 /// gives no room.
 fn propose(g: &PowerSum, phi: f64, lower: f64, rho: f64) -> f64 {
     let target = -THETA * lower;
-    if !(lower > 0.0) || phi * g.h(rho) <= target {
+    // NaN bounds give no room either.
+    if lower.is_nan() || lower <= 0.0 || phi * g.h(rho) <= target {
         return rho;
     }
     let (mut lo, mut hi) = (0.0, rho);
@@ -157,7 +158,8 @@ impl LowerSums<'_> {
                 let near = self.weights[i] * self.g.h_range(next[i], old[i]).0;
                 let near = near - 2.0 * U * near.abs();
                 let total = near + self.one(i, next, old[i]);
-                if !(total - 4.0 * U * total.abs() > 0.0) {
+                let proven = total - 4.0 * U * total.abs() > 0.0;
+                if !proven {
                     next[i] = old[i];
                     failed = true;
                 }
