@@ -170,4 +170,15 @@ pub trait Field: Send + Sync {
     fn root_value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
         self.value_enclosure(ray, t)
     }
+
+    /// S at `x` (see [`Field::root_enclose`]): F's sign, for pictures that need only that.
+    fn root_value(&self, x: DVec3) -> f64 {
+        self.value(x)
+    }
+
+    /// ∇S at `x` (see [`Field::root_enclose`]). On the surface ∇S = c·∇F, since F = 0 there:
+    /// the same direction, so normals can be taken from whichever is cheaper.
+    fn root_gradient(&self, x: DVec3) -> DVec3 {
+        self.gradient(x)
+    }
 }

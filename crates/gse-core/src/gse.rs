@@ -187,6 +187,20 @@ impl Field for GseModel {
         }
     }
 
+    fn root_value(&self, x: DVec3) -> f64 {
+        match self.power_sum() {
+            Some(g) => g.value(x),
+            None => self.value(x),
+        }
+    }
+
+    fn root_gradient(&self, x: DVec3) -> DVec3 {
+        match self.power_sum() {
+            Some(g) => g.gradient(x),
+            None => self.gradient(x),
+        }
+    }
+
     /// With every weight ≥ 0 and no bumps, the weighted average of the distances lies between
     /// the least and the greatest d_i over the points of positive weight, so the surface lies in
     /// the union of the balls B(p_i, d) of those points (SPEC §1); for `inverse-power` models

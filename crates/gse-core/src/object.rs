@@ -105,4 +105,10 @@ impl Field for AnyField {
     fn root_value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
         dispatch!(self, m => m.root_value_enclosure(ray, t))
     }
+    fn root_value(&self, x: DVec3) -> f64 {
+        dispatch!(self, m => m.root_value(x))
+    }
+    fn root_gradient(&self, x: DVec3) -> DVec3 {
+        dispatch!(self, m => m.root_gradient(x))
+    }
 }

@@ -46,6 +46,12 @@ pub struct PowerSum {
     /// k as an integer when it is one (then powers are exact-ish products, and faster).
     k_int: Option<i32>,
     size: f64,
+    /// Where h peaks (k d / (k − 1), or ∞ for k ≤ 1) and its value there.
+    peak: f64,
+    h_peak: f64,
+    /// Where h' is least ((k + 1) d / (k − 1), or ∞ for k ≤ 1) and its value there.
+    trough: f64,
+    dh_trough: f64,
 }
 
 /// A range of distances with the ranges of their slope.
@@ -69,7 +75,8 @@ impl PowerSum {
         }
         let k = model.shape().param()?;
         let pts = model.points();
-        Some(PowerSum {
+        let size = model.size();
+        let mut g = PowerSum {
             xs: pts.iter().map(|p| p.position().x).collect(),
             ys: pts.iter().map(|p| p.position().y).collect(),
             zs: pts.iter().map(|p| p.position().z).collect(),
@@ -80,11 +87,23 @@ impl PowerSum {
                 .collect(),
             k,
             k_int: (k.fract() == 0.0 && k <= 64.0).then_some(k as i32),
-            size: model.size(),
-        })
+            size,
+            peak: f64::INFINITY,
+            h_peak: f64::INFINITY,
+            trough: f64::INFINITY,
+            dh_trough: f64::NEG_INFINITY,
+        };
+        if k > 1.0 {
+            g.peak = k * size / (k - 1.0);
+            g.h_peak = g.h(g.peak);
+            g.trough = (k + 1.0) * size / (k - 1.0);
+            g.dh_trough = g.dh(g.trough);
+        }
+        Some(g)
     }
 
     /// u^(−k−extra); small integer powers as products (libm's powi is an out-of-line call).
+    #[inline]
     fn pow_neg(&self, u: f64, extra: i32) -> f64 {
         match self.k_int.map(|k| k + extra) {
             Some(1) => 1.0 / u,
@@ -100,6 +119,7 @@ impl PowerSum {
     }
 
     /// h(u) = u^-k (u − d).
+    #[inline]
     pub(crate) fn h(&self, u: f64) -> f64 {
         if u == 0.0 {
             return f64::NEG_INFINITY;
@@ -108,6 +128,7 @@ impl PowerSum {
     }
 
     /// h'(u) = u^(−k−1) ((1 − k) u + k d).
+    #[inline]
     fn dh(&self, u: f64) -> f64 {
         if u == 0.0 {
             return f64::INFINITY;
@@ -115,33 +136,67 @@ impl PowerSum {
         self.pow_neg(u, 1) * ((1.0 - self.k) * u + self.k * self.size)
     }
 
+    /// h(u) and h'(u), sharing one division for the small integer k where that keeps the
+    /// rounding error within a dozen u (a power of 1/u loses k·u; larger k take `pow_neg`).
+    #[inline]
+    fn h_dh(&self, u: f64) -> (f64, f64) {
+        if u == 0.0 {
+            return (f64::NEG_INFINITY, f64::INFINITY);
+        }
+        let r = 1.0 / u;
+        let (p, q) = match self.k_int {
+            Some(1) => (r, r * r),
+            Some(2) => {
+                let r2 = r * r;
+                (r2, r2 * r)
+            }
+            Some(3) => {
+                let r2 = r * r;
+                (r2 * r, r2 * r2)
+            }
+            Some(4) => {
+                let r4 = (r * r) * (r * r);
+                (r4, r4 * r)
+            }
+            _ => (self.pow_neg(u, 0), self.pow_neg(u, 1)),
+        };
+        (
+            p * (u - self.size),
+            q * ((1.0 - self.k) * u + self.k * self.size),
+        )
+    }
+
     /// The range of h over [lo, hi], widened for rounding.
+    #[inline]
     pub(crate) fn h_range(&self, lo: f64, hi: f64) -> (f64, f64) {
         let (a, b) = (self.h(lo), self.h(hi));
         let (min, mut max) = (a.min(b), a.max(b));
-        if self.k > 1.0 {
-            let peak = self.k * self.size / (self.k - 1.0);
-            if lo < peak && peak < hi {
-                max = self.h(peak);
-            }
+        if lo < self.peak && self.peak < hi {
+            max = self.h_peak;
         }
         (widen_down(min), widen_up(max))
     }
 
-    /// The range of h' over [lo, hi], widened for rounding.
-    fn dh_range(&self, lo: f64, hi: f64) -> (f64, f64) {
-        let (a, b) = (self.dh(lo), self.dh(hi));
-        let (mut min, max) = (a.min(b), a.max(b));
-        if self.k > 1.0 {
-            let trough = (self.k + 1.0) * self.size / (self.k - 1.0);
-            if lo < trough && trough < hi {
-                min = self.dh(trough);
-            }
+    /// The ranges of h and h' over [lo, hi], widened for rounding.
+    #[inline]
+    fn h_dh_ranges(&self, lo: f64, hi: f64) -> ((f64, f64), (f64, f64)) {
+        let ((ha, da), (hb, db)) = (self.h_dh(lo), self.h_dh(hi));
+        let (h_min, mut h_max) = (ha.min(hb), ha.max(hb));
+        if lo < self.peak && self.peak < hi {
+            h_max = self.h_peak;
         }
-        (widen_down(min), widen_up(max))
+        let (mut d_min, d_max) = (da.min(db), da.max(db));
+        if lo < self.trough && self.trough < hi {
+            d_min = self.dh_trough;
+        }
+        (
+            (widen_down(h_min), widen_up(h_max)),
+            (widen_down(d_min), widen_up(d_max)),
+        )
     }
 
     /// The distance from gravity point `i` to the point `x`, as [lo, hi].
+    #[inline]
     fn point_distance(&self, i: usize, x: DVec3, x_mag: f64) -> (f64, f64) {
         let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
         let d = r.length();
@@ -150,6 +205,7 @@ impl PowerSum {
     }
 
     /// The distance from gravity point `i` to the segment `t` of `ray`, and its slope range.
+    #[inline]
     fn distance(&self, i: usize, ray: &Ray, speed: f64, vv: f64, t: Interval) -> DistanceRange {
         let (a, b) = (t.lo(), t.hi());
         let (o, v) = (ray.origin, ray.dir);
@@ -207,7 +263,7 @@ impl PowerSum {
                 continue;
             }
             let d = self.distance(i, ray, speed, vv, t);
-            let (hl, hh) = self.h_range(d.lo, d.hi);
+            let ((hl, hh), (gl, gh)) = self.h_dh_ranges(d.lo, d.hi);
             let (tl, th) = if phi > 0.0 {
                 (phi * hl, phi * hh)
             } else {
@@ -217,7 +273,6 @@ impl PowerSum {
             f_hi += th;
             mag += finite_mag(tl, th);
             // φ · h'(U) · D' as an interval product.
-            let (gl, gh) = self.dh_range(d.lo, d.hi);
             let (pl, ph) = product_range((gl, gh), (d.slope_lo, d.slope_hi));
             let (pl, ph) = if phi > 0.0 {
                 (phi * pl, phi * ph)
@@ -284,10 +339,36 @@ impl PowerSum {
             }
             let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
             let u = r.length();
-            g += phi * self.h(u);
-            dg += phi * self.dh(u) * (r.dot(ray.dir) / u);
+            let (h, dh) = self.h_dh(u);
+            g += phi * h;
+            dg += phi * dh * (r.dot(ray.dir) / u);
         }
         (g, dg)
+    }
+}
+
+impl PowerSum {
+    /// G at `x` (plain f64).
+    pub fn value(&self, x: DVec3) -> f64 {
+        let mut g = 0.0;
+        for i in 0..self.weights.len() {
+            let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
+            g += self.weights[i] * self.h(r.length());
+        }
+        g
+    }
+
+    /// ∇G at `x`: Σ φ_i h'(d_i) (x − p_i) / d_i. Components that are not finite (only at a
+    /// gravity point) are 0, as in [`crate::field::formula_gradient`].
+    pub fn gradient(&self, x: DVec3) -> DVec3 {
+        let mut grad = DVec3::ZERO;
+        for i in 0..self.weights.len() {
+            let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
+            let u = r.length();
+            let (_, dh) = self.h_dh(u);
+            grad += r * (self.weights[i] * dh / u);
+        }
+        DVec3::select(grad.is_finite_mask(), grad, DVec3::ZERO)
     }
 }
 

@@ -228,3 +228,37 @@ fn the_balls_of_a_grid_of_positive_points_are_shrunk_well_inside_d() {
     // The spheres of this model have radius about 0.2; d = 0.35 lets the balls overlap.
     assert!(largest < 0.3, "largest radius {largest}");
 }
+
+proptest! {
+    #![proptest_config(Config { cases: 100, failure_persistence: None, ..Config::default() })]
+
+    /// Normals come from the root function's gradient: on the surface it must point along ∇F.
+    #[test]
+    fn the_root_gradient_points_along_the_gradient_on_the_surface(model in positive_inverse_power(), a in vec3(2.0), b in vec3(2.0)) {
+        let field = AnyField::Gse(model);
+        for k in 0..64 {
+            let (s0, s1) = (a.lerp(b, k as f64 / 64.0), a.lerp(b, (k + 1) as f64 / 64.0));
+            if let Some(x) = root_between(&field, s0, s1) {
+                let (g, s) = (field.gradient(x), field.root_gradient(x));
+                prop_assert!(g.normalize().dot(s.normalize()) > 1.0 - 1e-9,
+                    "at {x}: gradient {g}, root gradient {s}");
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 300, failure_persistence: None, ..Config::default() })]
+
+    /// Slices draw the root function's sign: it must be F's.
+    #[test]
+    fn the_root_value_has_the_sign_of_f(model in gse_model(), xs in prop::collection::vec(vec3(2.0), 32)) {
+        for x in xs {
+            let (f, s) = (model.value(x), model.root_value(x));
+            // Far from the surface, where rounding cannot flip a sign.
+            if f.abs() > 1e-9 * (1.0 + model.gradient(x).length()) {
+                prop_assert_eq!(f.signum(), s.signum(), "at {}: F = {}, S = {}", x, f, s);
+            }
+        }
+    }
+}

@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use gse_core::scene::Scene;
-use gse_core::{AnyField, Field};
+use gse_core::{AnyField, BumpFn, Field};
 
 /// The plane's normal axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -101,13 +101,20 @@ fn reach(f: &AnyField) -> f64 {
     }
 }
 
-/// Whether `x` is inside object `f`: F < 0 where the weights sum positive, F > 0 where they sum
-/// negative (there the weighted average has flipped sign, SPEC §1 and `spec/slices.py`).
-fn inside(f: &AnyField, x: DVec3) -> bool {
-    let v = f.value(x);
+/// Whether `x` is inside object `f`, and whether the weights sum to ≤ 0 there. Inside is F < 0
+/// where the weights sum positive, F > 0 where they sum negative (there the weighted average
+/// has flipped sign, SPEC §1 and `spec/slices.py`). Only signs matter, so F's cheaper root
+/// function stands in for it, and the weight sum is only computed where it can be ≤ 0.
+fn classify(f: &AnyField, x: DVec3) -> (bool, bool, f64) {
+    let v = f.root_value(x);
     match f {
-        AnyField::Gse(m) if m.weight_sum(x) < 0.0 => v > 0.0,
-        _ => v < 0.0,
+        AnyField::Gse(m)
+            if m.bump() != BumpFn::None || m.points().iter().any(|p| p.weight() < 0.0) =>
+        {
+            let sum = m.weight_sum(x);
+            (if sum < 0.0 { v > 0.0 } else { v < 0.0 }, sum <= 0.0, v)
+        }
+        _ => (v < 0.0, false, v),
     }
 }
 
@@ -124,16 +131,10 @@ pub fn draw(scene: &Scene, plane: &SlicePlane, size: u32) -> Vec<u8> {
             // The first object whose value decides the pixel: union of objects.
             let mut s = 1i8;
             for o in &scene.objects {
-                if inside(&o.field, x) {
-                    filled[k] = true;
-                }
-                let v = o.field.value(x);
+                let (inside, flipped, v) = classify(&o.field, x);
+                filled[k] |= inside;
+                negative_sum[k] |= flipped;
                 s = s.min(if v < 0.0 { -1 } else { 1 });
-                if let AnyField::Gse(m) = &o.field
-                    && m.weight_sum(x) <= 0.0
-                {
-                    negative_sum[k] = true;
-                }
             }
             sign[k] = s;
         }

@@ -140,9 +140,10 @@ impl World {
         best
     }
 
-    /// The unit normal of object `i` at `x`: ∇F/|∇F| turned towards `towards` (the viewer).
+    /// The unit normal of object `i` at `x` (a surface point): ∇F/|∇F| turned towards `towards`
+    /// (the viewer), taken from the root function's gradient, which has its direction there.
     pub fn normal(&self, i: usize, x: DVec3, towards: DVec3) -> DVec3 {
-        let g = self.objects[i].field.gradient(x);
+        let g = self.objects[i].field.root_gradient(x);
         let n = if g.length_squared() > 0.0 && g.is_finite() {
             g.normalize()
         } else {

@@ -34,7 +34,9 @@ enum Confirm {
 struct View {
     image: ColorImage,
     texture: Option<TextureHandle>,
-    dirty: bool,
+    /// The pixels changed since the texture was last uploaded, as [x0, y0, x1, y1): uploading
+    /// only those keeps each repaint cheap on a software OpenGL while tiles stream in.
+    dirty: Option<[usize; 4]>,
     /// The generation shown (and being rendered).
     generation: u64,
     /// What the current job was made from: editor generation, orbit, size.
@@ -84,7 +86,7 @@ impl GseApp {
             view: View {
                 image: ColorImage::filled([1, 1], Color32::BLACK),
                 texture: None,
-                dirty: false,
+                dirty: None,
                 generation: 0,
                 submitted: None,
                 pass: None,
@@ -188,7 +190,17 @@ impl GseApp {
                         self.view.tiles_done = 0;
                     }
                     self.view.tiles_done += 1;
-                    self.view.dirty = true;
+                    let (x, y) = (tile.x as usize, tile.y as usize);
+                    let rect = [x, y, x + tile.w as usize, y + tile.h as usize];
+                    self.view.dirty = Some(match self.view.dirty {
+                        Some(d) => [
+                            d[0].min(rect[0]),
+                            d[1].min(rect[1]),
+                            d[2].max(rect[2]),
+                            d[3].max(rect[3]),
+                        ],
+                        None => rect,
+                    });
                 }
                 Message::PassDone {
                     generation,
@@ -630,18 +642,29 @@ impl GseApp {
         self.submit_if_changed(px);
         self.view.tiles_total = px[0].div_ceil(16) * px[1].div_ceil(16);
         let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
-        if self.view.dirty || self.view.texture.is_none() {
-            match &mut self.view.texture {
-                Some(t) => t.set(self.view.image.clone(), TextureOptions::NEAREST),
-                None => {
-                    self.view.texture = Some(ui.ctx().load_texture(
-                        "render",
-                        self.view.image.clone(),
-                        TextureOptions::NEAREST,
-                    ))
+        let image = &self.view.image;
+        match (&mut self.view.texture, self.view.dirty.take()) {
+            (Some(t), Some([x0, y0, x1, y1])) if t.size() == image.size => {
+                let x1 = x1.min(image.size[0]);
+                let y1 = y1.min(image.size[1]);
+                if x0 < x1 && y0 < y1 {
+                    let w = image.size[0];
+                    let pixels = (y0..y1)
+                        .flat_map(|y| image.pixels[y * w + x0..y * w + x1].iter().copied())
+                        .collect();
+                    let part = ColorImage::new([x1 - x0, y1 - y0], pixels);
+                    t.set_partial([x0, y0], part, TextureOptions::NEAREST);
                 }
             }
-            self.view.dirty = false;
+            (Some(t), _) if t.size() != image.size => t.set(image.clone(), TextureOptions::NEAREST),
+            (Some(_), _) => {}
+            (None, _) => {
+                self.view.texture = Some(ui.ctx().load_texture(
+                    "render",
+                    image.clone(),
+                    TextureOptions::NEAREST,
+                ))
+            }
         }
         if let Some(t) = &self.view.texture {
             ui.painter().image(

@@ -127,7 +127,7 @@ struct Waker {
 }
 
 impl Waker {
-    const INTERVAL_MICROS: u64 = 8_000;
+    const INTERVAL_MICROS: u64 = 16_000;
 
     fn wake(&self) {
         (self.wake)();
