@@ -200,7 +200,7 @@ pub struct GseModel {
     shape: ShapeFn,
     bump: BumpFn,
     /// The fast root function, for `inverse-power` without bumps (derived, kept in step).
-    power_sum: Option<PowerSum>,
+    power_sum: Option<Box<PowerSum>>,
 }
 
 impl GseModel {
@@ -246,13 +246,13 @@ impl GseModel {
             bump,
             power_sum: None,
         };
-        model.power_sum = PowerSum::of(&model);
+        model.power_sum = PowerSum::of(&model).map(Box::new);
         Ok(model)
     }
 
     /// The fast root function G = F / d_max^k, when the model has one.
     pub fn power_sum(&self) -> Option<&PowerSum> {
-        self.power_sum.as_ref()
+        self.power_sum.as_deref()
     }
 
     /// The gravity points.
