@@ -225,8 +225,8 @@ fn the_balls_of_a_grid_of_positive_points_are_shrunk_well_inside_d() {
     let m = GseModel::new(pts, 0.35, shape, BumpFn::None).unwrap();
     let bounds = m.bounds().unwrap();
     let largest = bounds.balls().iter().map(|b| b.radius).fold(0.0, f64::max);
-    // The spheres of this model have radius about 0.2; d = 0.35 lets the balls overlap.
-    assert!(largest < 0.3, "largest radius {largest}");
+    // The blobs of this model have radius about 0.1; the balls B(p_i, d = 0.35) overlap.
+    assert!(largest < 0.15, "largest radius {largest}");
 }
 
 proptest! {

@@ -281,8 +281,12 @@ fn check(path: &Path) -> Result<(), String> {
         let bound = match o.field.bounds() {
             Some(b) => {
                 let ball = b.enclosing_ball();
+                let (least, most) = b.balls().iter().fold((f64::INFINITY, 0.0f64), |(l, m), b| {
+                    (l.min(b.radius), m.max(b.radius))
+                });
                 format!(
-                    "bounded by {} ball(s) within radius {:.3} of {:?}",
+                    "bounded by {} ball(s) of radius {least:.3} to {most:.3}, within radius {:.3} \
+                     of {:?}",
                     b.balls().len(),
                     ball.radius,
                     ball.centre.to_array()
