@@ -109,6 +109,22 @@ impl Renderer {
         }
     }
 
+    /// This renderer with shadow rays on or off, reusing its resolved objects and bounds (which
+    /// take a while to prove for models with many points): what coarse passes use.
+    pub fn with_shadows(&self, shadows: bool) -> Renderer {
+        Renderer {
+            camera: self.camera,
+            lights: self.lights.clone(),
+            background: self.background,
+            world: self.world.clone(),
+            solver: self.options.solver.build(self.world.scale()),
+            options: RenderOptions {
+                shadows,
+                ..self.options
+            },
+        }
+    }
+
     /// The camera rays come from.
     pub fn camera(&self) -> &Camera {
         &self.camera
@@ -271,5 +287,48 @@ pub fn blit(fb: &mut Framebuffer, r: &TileResult) {
         for xx in 0..r.tile.w {
             *fb.get_mut(r.tile.x + xx, r.tile.y + yy) = r.pixels[(yy * r.tile.w + xx) as usize];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn grid_scene() -> Scene {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/grid64.toml");
+        Scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn with_shadows_renders_what_a_new_renderer_with_those_options_does() {
+        let scene = grid_scene();
+        let options = |shadows| RenderOptions {
+            width: 48,
+            height: 40,
+            solver: SolverKind::Interval,
+            shadows,
+            threads: Some(1),
+        };
+        let full = Renderer::new(&scene, options(true));
+        let quick = full.with_shadows(false);
+        let fresh = Renderer::new(&scene, options(false));
+        let never = AtomicBool::new(false);
+        let tiles = full.tiles();
+        for &t in &tiles {
+            let (a, b) = (
+                quick.render_tile(t, 1, &never).unwrap(),
+                fresh.render_tile(t, 1, &never).unwrap(),
+            );
+            assert_eq!(a.pixels, b.pixels);
+            assert_eq!(a.counters, b.counters);
+            assert_eq!(a.counters.shadow_rays, 0);
+        }
+        // And the original keeps its shadows.
+        let shadowed: u64 = tiles
+            .iter()
+            .map(|&t| full.render_tile(t, 1, &never).unwrap().counters.shadow_rays)
+            .sum();
+        assert!(shadowed > 0);
     }
 }

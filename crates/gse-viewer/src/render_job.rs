@@ -166,15 +166,17 @@ fn worker(
         let start = Instant::now();
         // The coarse passes skip shadow rays: they are there to follow the edit at once; the
         // full-resolution pass is the finished image.
-        let options = |shadows| RenderOptions {
-            width: job.width,
-            height: job.height,
-            solver: SolverKind::Interval,
-            shadows,
-            threads: None,
-        };
-        let quick = Renderer::new(&job.scene, options(false));
-        let full = Renderer::new(&job.scene, options(true));
+        let full = Renderer::new(
+            &job.scene,
+            RenderOptions {
+                width: job.width,
+                height: job.height,
+                solver: SolverKind::Interval,
+                shadows: true,
+                threads: None,
+            },
+        );
+        let quick = full.with_shadows(false);
         let tiles = full.tiles();
         for (pass, &step) in PASSES.iter().enumerate() {
             let renderer = if step == 1 { &full } else { &quick };
