@@ -195,11 +195,16 @@ impl PowerSum {
         )
     }
 
+    /// x − p_i.
+    #[inline]
+    fn offset(&self, i: usize, x: DVec3) -> DVec3 {
+        DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i])
+    }
+
     /// The distance from gravity point `i` to the point `x`, as [lo, hi].
     #[inline]
     fn point_distance(&self, i: usize, x: DVec3, x_mag: f64) -> (f64, f64) {
-        let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
-        let d = r.length();
+        let d = self.offset(i, x).length();
         let err = DIST_ERR * (x_mag + self.magnitudes[i] + d) + f64::MIN_POSITIVE;
         ((d - err).max(0.0), d + err)
     }
@@ -209,7 +214,7 @@ impl PowerSum {
     fn distance(&self, i: usize, ray: &Ray, speed: f64, vv: f64, t: Interval) -> DistanceRange {
         let (a, b) = (t.lo(), t.hi());
         let (o, v) = (ray.origin, ray.dir);
-        let w = DVec3::new(o.x - self.xs[i], o.y - self.ys[i], o.z - self.zs[i]);
+        let w = self.offset(i, o);
         let at = |s: f64| (w + v * s).length();
         let (da, db) = (at(a), at(b));
         // The magnitudes these distances were computed from: their error is a few u of this.
@@ -264,21 +269,13 @@ impl PowerSum {
             }
             let d = self.distance(i, ray, speed, vv, t);
             let ((hl, hh), (gl, gh)) = self.h_dh_ranges(d.lo, d.hi);
-            let (tl, th) = if phi > 0.0 {
-                (phi * hl, phi * hh)
-            } else {
-                (phi * hh, phi * hl)
-            };
+            let (tl, th) = scaled(phi, (hl, hh));
             f_lo += tl;
             f_hi += th;
             mag += finite_mag(tl, th);
             // φ · h'(U) · D' as an interval product.
             let (pl, ph) = product_range((gl, gh), (d.slope_lo, d.slope_hi));
-            let (pl, ph) = if phi > 0.0 {
-                (phi * pl, phi * ph)
-            } else {
-                (phi * ph, phi * pl)
-            };
+            let (pl, ph) = scaled(phi, (pl, ph));
             d_lo += pl;
             d_hi += ph;
             dmag += finite_mag(pl, ph);
@@ -316,11 +313,7 @@ impl PowerSum {
             }
             let (dl, dh) = self.point_distance(i, x, x_mag);
             let (hl, hh) = self.h_range(dl, dh);
-            let (tl, th) = if phi > 0.0 {
-                (phi * hl, phi * hh)
-            } else {
-                (phi * hh, phi * hl)
-            };
+            let (tl, th) = scaled(phi, (hl, hh));
             lo += tl;
             hi += th;
             mag += finite_mag(tl, th);
@@ -337,7 +330,7 @@ impl PowerSum {
             if phi == 0.0 {
                 continue;
             }
-            let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
+            let r = self.offset(i, x);
             let u = r.length();
             let (h, dh) = self.h_dh(u);
             g += phi * h;
@@ -345,14 +338,12 @@ impl PowerSum {
         }
         (g, dg)
     }
-}
 
-impl PowerSum {
     /// G at `x` (plain f64).
     pub fn value(&self, x: DVec3) -> f64 {
         let mut g = 0.0;
         for i in 0..self.weights.len() {
-            let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
+            let r = self.offset(i, x);
             g += self.weights[i] * self.h(r.length());
         }
         g
@@ -363,7 +354,7 @@ impl PowerSum {
     pub fn gradient(&self, x: DVec3) -> DVec3 {
         let mut grad = DVec3::ZERO;
         for i in 0..self.weights.len() {
-            let r = DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i]);
+            let r = self.offset(i, x);
             let u = r.length();
             let (_, dh) = self.h_dh(u);
             grad += r * (self.weights[i] * dh / u);
@@ -389,6 +380,15 @@ fn product_range((a, b): (f64, f64), (c, d): (f64, f64)) -> (f64, f64) {
     let lo = p1.min(p2).min(p3.min(p4));
     let hi = p1.max(p2).max(p3.max(p4));
     (widen_down(lo), widen_up(hi))
+}
+
+/// The range φ·[lo, hi] (φ ≠ 0); its one rounding is within the terms' widening.
+fn scaled(phi: f64, (lo, hi): (f64, f64)) -> (f64, f64) {
+    if phi > 0.0 {
+        (phi * lo, phi * hi)
+    } else {
+        (phi * hi, phi * lo)
+    }
 }
 
 /// The larger finite magnitude of two bounds (infinite bounds carry no rounding error).
