@@ -74,7 +74,13 @@ impl PowerSum {
             return None;
         }
         let k = model.shape().param()?;
-        let pts = model.points();
+        // Zero weights add nothing to G (d_max, which counts every point, is only the positive
+        // factor between G and F): leaving them out keeps 0 · h(0) = NaN out of every sum.
+        let pts: Vec<_> = model
+            .points()
+            .iter()
+            .filter(|p| p.weight() != 0.0)
+            .collect();
         let size = model.size();
         let mut g = PowerSum {
             xs: pts.iter().map(|p| p.position().x).collect(),
@@ -264,9 +270,6 @@ impl PowerSum {
         let (mut d_lo, mut d_hi, mut dmag) = (0.0, 0.0, 0.0);
         for i in 0..self.weights.len() {
             let phi = self.weights[i];
-            if phi == 0.0 {
-                continue;
-            }
             let d = self.distance(i, ray, speed, vv, t);
             let ((hl, hh), (gl, gh)) = self.h_dh_ranges(d.lo, d.hi);
             let (tl, th) = scaled(phi, (hl, hh));
@@ -308,9 +311,6 @@ impl PowerSum {
         let (mut lo, mut hi, mut mag) = (0.0, 0.0, 0.0);
         for i in 0..self.weights.len() {
             let phi = self.weights[i];
-            if phi == 0.0 {
-                continue;
-            }
             let (dl, dh) = self.point_distance(i, x, x_mag);
             let (hl, hh) = self.h_range(dl, dh);
             let (tl, th) = scaled(phi, (hl, hh));
@@ -327,9 +327,6 @@ impl PowerSum {
         let (mut g, mut dg) = (0.0, 0.0);
         for i in 0..self.weights.len() {
             let phi = self.weights[i];
-            if phi == 0.0 {
-                continue;
-            }
             let r = self.offset(i, x);
             let u = r.length();
             let (h, dh) = self.h_dh(u);

@@ -262,3 +262,20 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_root_function_is_not_nan_at_a_zero_weight_gravity_point() {
+    let at = DVec3::new(0.2, 0.1, 0.0);
+    let pts = vec![
+        GravityPoint::new(DVec3::ZERO, 1.0).unwrap(),
+        GravityPoint::new(at, 0.0).unwrap(),
+        GravityPoint::new(DVec3::new(-0.5, 0.0, 0.0), 0.7).unwrap(),
+    ];
+    let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
+    let m = GseModel::new(pts, 0.4, shape, BumpFn::None).unwrap();
+    // A zero weight contributes nothing, even where its own distance is 0.
+    assert!(m.root_value(at).is_finite(), "S = {}", m.root_value(at));
+    let g = m.root_gradient(at);
+    assert!(g.is_finite() && g.length() > 0.0, "∇S = {g}");
+    assert_eq!(m.root_value(at).signum(), m.value(at).signum());
+}
