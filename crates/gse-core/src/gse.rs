@@ -67,6 +67,12 @@ impl GseModel {
         }
     }
 
+    /// Whether every weight is ≥ 0 and there are no bumps: then Σ_i w_i(x) > 0 everywhere, the
+    /// surface lies in the balls B(p_i, d) of the positive points, and F's sign says inside.
+    pub fn weights_never_flip(&self) -> bool {
+        self.bump() == BumpFn::None && self.points().iter().all(|p| p.weight() >= 0.0)
+    }
+
     /// Σ_i w_i(x), the denominator of the weighted average: where it is ≤ 0 the average is no
     /// distance and F's sign no longer says inside (SPEC §1).
     pub fn weight_sum(&self, x: DVec3) -> f64 {
@@ -207,7 +213,7 @@ impl Field for GseModel {
     /// those balls are shrunk further by [`crate::tight_balls`]. Otherwise a far-field ball.
     fn bounds(&self) -> Option<Bounds> {
         let pts = self.points();
-        if self.bump() == BumpFn::None && pts.iter().all(|p| p.weight() >= 0.0) {
+        if self.weights_never_flip() {
             if let Some(g) = self.power_sum() {
                 return Some(Bounds::new(crate::tight_balls::tight_balls(self, g)));
             }

@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use gse_core::scene::Scene;
-use gse_core::{AnyField, BumpFn, Field};
+use gse_core::{AnyField, Field};
 
 /// The plane's normal axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -104,13 +104,12 @@ fn reach(f: &AnyField) -> f64 {
 /// Whether `x` is inside object `f`, and whether the weights sum to ≤ 0 there. Inside is F < 0
 /// where the weights sum positive, F > 0 where they sum negative (there the weighted average
 /// has flipped sign, SPEC §1 and `spec/slices.py`). Only signs matter, so F's cheaper root
-/// function stands in for it, and the weight sum is only computed where it can be ≤ 0.
-fn classify(f: &AnyField, x: DVec3) -> (bool, bool, f64) {
+/// function stands in for it; the weight sum is only computed where `may_flip` says it can be
+/// ≤ 0.
+fn classify(f: &AnyField, may_flip: bool, x: DVec3) -> (bool, bool, f64) {
     let v = f.root_value(x);
     match f {
-        AnyField::Gse(m)
-            if m.bump() != BumpFn::None || m.points().iter().any(|p| p.weight() < 0.0) =>
-        {
+        AnyField::Gse(m) if may_flip => {
             let sum = m.weight_sum(x);
             (if sum < 0.0 { v > 0.0 } else { v < 0.0 }, sum <= 0.0, v)
         }
@@ -121,6 +120,11 @@ fn classify(f: &AnyField, x: DVec3) -> (bool, bool, f64) {
 /// Draws the slice as `size × size` sRGB bytes.
 pub fn draw(scene: &Scene, plane: &SlicePlane, size: u32) -> Vec<u8> {
     let n = size as usize;
+    let may_flip: Vec<bool> = scene
+        .objects
+        .iter()
+        .map(|o| matches!(&o.field, AnyField::Gse(m) if !m.weights_never_flip()))
+        .collect();
     let mut sign = vec![0i8; n * n];
     let mut filled = vec![false; n * n];
     let mut negative_sum = vec![false; n * n];
@@ -130,8 +134,8 @@ pub fn draw(scene: &Scene, plane: &SlicePlane, size: u32) -> Vec<u8> {
             let k = j * n + i;
             // The first object whose value decides the pixel: union of objects.
             let mut s = 1i8;
-            for o in &scene.objects {
-                let (inside, flipped, v) = classify(&o.field, x);
+            for (o, &flips) in scene.objects.iter().zip(&may_flip) {
+                let (inside, flipped, v) = classify(&o.field, flips, x);
                 filled[k] |= inside;
                 negative_sum[k] |= flipped;
                 s = s.min(if v < 0.0 { -1 } else { 1 });
