@@ -12,8 +12,9 @@ use eframe::egui::{
 use glam::DVec3;
 use gse_core::scene::{Light, LightKind, Material, Scene};
 use gse_core::{BumpFn, Ripple, ShapeFamily, ShapeFn};
-use gse_render::Camera;
+use gse_render::renderer::TILE;
 use gse_render::slice::{Axis, SlicePlane, draw};
+use gse_render::{Camera, Tile};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -47,6 +48,56 @@ struct View {
     last_frame: Option<Duration>,
     rays_per_second: f64,
     first_pass: Option<Duration>,
+}
+
+impl View {
+    /// Copies a finished tile's pixels into the image and marks them for upload.
+    fn paint_tile(&mut self, tile: Tile, rgb: &[Color32]) {
+        let w = self.image.size[0];
+        for yy in 0..tile.h {
+            let row = (tile.y + yy) as usize * w + tile.x as usize;
+            let src = &rgb[(yy * tile.w) as usize..((yy + 1) * tile.w) as usize];
+            if let Some(dst) = self.image.pixels.get_mut(row..row + tile.w as usize) {
+                dst.copy_from_slice(src);
+            }
+        }
+        let (x, y) = (tile.x as usize, tile.y as usize);
+        let rect = [x, y, x + tile.w as usize, y + tile.h as usize];
+        self.dirty = Some(match self.dirty {
+            Some(d) => [
+                d[0].min(rect[0]),
+                d[1].min(rect[1]),
+                d[2].max(rect[2]),
+                d[3].max(rect[3]),
+            ],
+            None => rect,
+        });
+    }
+
+    /// Brings the texture up to date: the dirty rectangle only, or the whole image when the
+    /// texture is new or of another size.
+    fn upload(&mut self, ctx: &egui::Context) {
+        let image = &self.image;
+        match (&mut self.texture, self.dirty.take()) {
+            (Some(t), Some([x0, y0, x1, y1])) if t.size() == image.size => {
+                let (x1, y1) = (x1.min(image.size[0]), y1.min(image.size[1]));
+                if x0 < x1 && y0 < y1 {
+                    let w = image.size[0];
+                    let pixels = (y0..y1)
+                        .flat_map(|y| image.pixels[y * w + x0..y * w + x1].iter().copied())
+                        .collect();
+                    let part = ColorImage::new([x1 - x0, y1 - y0], pixels);
+                    t.set_partial([x0, y0], part, TextureOptions::NEAREST);
+                }
+            }
+            (Some(t), _) if t.size() != image.size => t.set(image.clone(), TextureOptions::NEAREST),
+            (Some(_), _) => {}
+            (None, _) => {
+                self.texture =
+                    Some(ctx.load_texture("render", image.clone(), TextureOptions::NEAREST))
+            }
+        }
+    }
 }
 
 /// The GSE editor.
@@ -176,31 +227,11 @@ impl GseApp {
                     tile,
                     rgb,
                 } if generation == self.view.generation => {
-                    let w = self.view.image.size[0];
-                    for yy in 0..tile.h {
-                        let row = (tile.y + yy) as usize * w + tile.x as usize;
-                        let src = &rgb[(yy * tile.w) as usize..((yy + 1) * tile.w) as usize];
-                        if let Some(dst) =
-                            self.view.image.pixels.get_mut(row..row + tile.w as usize)
-                        {
-                            dst.copy_from_slice(src);
-                        }
-                    }
+                    self.view.paint_tile(tile, &rgb);
                     if self.view.pass != Some(pass) && pass > self.view.pass.map_or(0, |p| p + 1) {
                         self.view.tiles_done = 0;
                     }
                     self.view.tiles_done += 1;
-                    let (x, y) = (tile.x as usize, tile.y as usize);
-                    let rect = [x, y, x + tile.w as usize, y + tile.h as usize];
-                    self.view.dirty = Some(match self.view.dirty {
-                        Some(d) => [
-                            d[0].min(rect[0]),
-                            d[1].min(rect[1]),
-                            d[2].max(rect[2]),
-                            d[3].max(rect[3]),
-                        ],
-                        None => rect,
-                    });
                 }
                 Message::PassDone {
                     generation,
@@ -640,32 +671,9 @@ impl GseApp {
             (size.y * ppp).round().max(1.0) as usize,
         ];
         self.submit_if_changed(px);
-        self.view.tiles_total = px[0].div_ceil(16) * px[1].div_ceil(16);
+        self.view.tiles_total = px[0].div_ceil(TILE as usize) * px[1].div_ceil(TILE as usize);
         let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
-        let image = &self.view.image;
-        match (&mut self.view.texture, self.view.dirty.take()) {
-            (Some(t), Some([x0, y0, x1, y1])) if t.size() == image.size => {
-                let x1 = x1.min(image.size[0]);
-                let y1 = y1.min(image.size[1]);
-                if x0 < x1 && y0 < y1 {
-                    let w = image.size[0];
-                    let pixels = (y0..y1)
-                        .flat_map(|y| image.pixels[y * w + x0..y * w + x1].iter().copied())
-                        .collect();
-                    let part = ColorImage::new([x1 - x0, y1 - y0], pixels);
-                    t.set_partial([x0, y0], part, TextureOptions::NEAREST);
-                }
-            }
-            (Some(t), _) if t.size() != image.size => t.set(image.clone(), TextureOptions::NEAREST),
-            (Some(_), _) => {}
-            (None, _) => {
-                self.view.texture = Some(ui.ctx().load_texture(
-                    "render",
-                    image.clone(),
-                    TextureOptions::NEAREST,
-                ))
-            }
-        }
+        self.view.upload(ui.ctx());
         if let Some(t) = &self.view.texture {
             ui.painter().image(
                 t.id(),
