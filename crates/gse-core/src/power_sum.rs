@@ -27,7 +27,8 @@ use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
 
-const U: f64 = f64::EPSILON * 0.5;
+/// The unit roundoff, 2^-53.
+pub(crate) const U: f64 = f64::EPSILON * 0.5;
 /// Widening of a distance: 32u of the magnitudes it was computed from.
 const DIST_ERR: f64 = 32.0 * U;
 /// Relative widening of h and h' at a point.
@@ -361,7 +362,7 @@ impl PowerSum {
 }
 
 /// A sum of `n` terms accumulated in f64 as [lo, hi], widened by its rounding bound.
-fn sum_interval(lo: f64, hi: f64, mag: f64, n: f64) -> Interval {
+pub(crate) fn sum_interval(lo: f64, hi: f64, mag: f64, n: f64) -> Interval {
     let e = 4.0 * (n + 2.0) * U * mag;
     if lo.is_nan() || hi.is_nan() {
         return Interval::ENTIRE;

@@ -26,7 +26,7 @@
 
 use crate::bounds::Ball;
 use crate::model::GseModel;
-use crate::power_sum::PowerSum;
+use crate::power_sum::{PowerSum, U, sum_interval};
 use gse_interval::Interval;
 
 /// How much of L_i a proposal may use up.
@@ -38,7 +38,6 @@ const MAX_ROUNDS: usize = 12;
 const PAIR_BUDGET: usize = 4_000_000;
 /// Rounds stop once no radius shrinks by more than this fraction.
 const SETTLED: f64 = 1e-3;
-const U: f64 = f64::EPSILON * 0.5;
 
 /// Balls around the points of positive weight that hold the surface of `model`, which must be
 /// `inverse-power` with no bumps and no negative weight (its root function is `g`). See the
@@ -136,7 +135,7 @@ impl LowerSums<'_> {
             sum += term;
             mag += term.abs();
         }
-        sum - 4.0 * (n as f64 + 2.0) * U * mag
+        sum_interval(sum, sum, mag, n as f64).lo()
     }
 
     /// L_i for every i.
