@@ -7,6 +7,7 @@
 //! `Dual<Interval>` on that exact squared-distance enclosure. Nothing is dropped, so the
 //! enclosure stays sound.
 
+use crate::bounds::{Ball, Bounds};
 use crate::distance::segment_distance_sq;
 use crate::field::Enclosure;
 use crate::ray::Ray;
@@ -19,6 +20,8 @@ pub trait Atom {
     fn centre(&self) -> DVec3;
     /// The squared radius beyond which the term is only its tail.
     fn cutoff_sq(&self) -> f64;
+    /// The radius of the ball outside which the term no longer matters to the surface.
+    fn reach(&self) -> f64;
     /// The term as a function of the squared distance q = |x − c|², in any numeric type.
     fn term<T: Real>(&self, q: T) -> T;
     /// Encloses the term and its derivative along a ray of speed `speed` (= |dir|) anywhere
@@ -46,6 +49,19 @@ pub fn blob_enclosure<A: Atom>(threshold: f64, atoms: &[A], ray: &Ray, t: Interv
         }
     });
     (Dual::constant(Interval::point(threshold)) - sum).into()
+}
+
+/// The union of the atoms' balls of [`Atom::reach`]: a blob field's bounds.
+pub fn atom_balls<A: Atom>(atoms: &[A]) -> Bounds {
+    Bounds::new(
+        atoms
+            .iter()
+            .map(|a| Ball {
+                centre: a.centre(),
+                radius: a.reach(),
+            })
+            .collect(),
+    )
 }
 
 /// Squared distance from `x` to `c`, in any numeric type.

@@ -5,8 +5,8 @@
 //! cut-off ball F ≥ T (1 − ε) > 0, and a culled atom adds its tail [0, ε T / n] (and a bounded
 //! slope) as an interval.
 
-use crate::atoms::{Atom, blob_enclosure, blob_formula};
-use crate::bounds::{Ball, Bounds};
+use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula};
+use crate::bounds::Bounds;
 use crate::error::{ModelError, count, finite_vec, negative, positive};
 use crate::field::{Enclosure, Field, Formula};
 use crate::ray::Ray;
@@ -83,6 +83,9 @@ impl Atom for BlinnAtom {
     fn cutoff_sq(&self) -> f64 {
         self.cutoff_sq
     }
+    fn reach(&self) -> f64 {
+        self.cutoff_sq.sqrt()
+    }
     fn term<T: Real>(&self, r2: T) -> T {
         ((r2 / self.radius / self.radius - 1.0) * self.blobbiness).exp() * self.threshold
     }
@@ -145,14 +148,6 @@ impl Field for BlinnBlobs {
     }
     /// The union of the cut-off balls: outside all of them F ≥ T (1 − 1e-4) > 0.
     fn bounds(&self) -> Option<Bounds> {
-        let balls = self
-            .atoms
-            .iter()
-            .map(|a| Ball {
-                centre: a.centre,
-                radius: a.cutoff_sq.sqrt(),
-            })
-            .collect();
-        Some(Bounds::new(balls))
+        Some(atom_balls(&self.atoms))
     }
 }

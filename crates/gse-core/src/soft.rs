@@ -5,8 +5,8 @@
 //! skipped, and the union of the balls bounds the surface (outside it F = T > 0). C and C' both
 //! vanish at q = 1, so C(min(q, 1)) is the same function, written without a branch.
 
-use crate::atoms::{Atom, blob_enclosure, blob_formula};
-use crate::bounds::{Ball, Bounds};
+use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula};
+use crate::bounds::Bounds;
 use crate::error::{ModelError, count, finite, finite_vec, positive};
 use crate::field::{Enclosure, Field, Formula};
 use crate::ray::Ray;
@@ -55,6 +55,9 @@ fn falloff<T: Real>(q: T) -> T {
 impl Atom for SoftAtom {
     fn centre(&self) -> DVec3 {
         self.centre
+    }
+    fn reach(&self) -> f64 {
+        self.radius
     }
     fn cutoff_sq(&self) -> f64 {
         // Beyond R the term is exactly 0; one ulp up keeps the comparison on the safe side.
@@ -120,15 +123,7 @@ impl Field for SoftObjects {
     }
     /// The union of the atoms' balls of influence: outside all of them F = T > 0.
     fn bounds(&self) -> Option<Bounds> {
-        let balls = self
-            .atoms
-            .iter()
-            .map(|a| Ball {
-                centre: a.centre,
-                radius: a.radius,
-            })
-            .collect();
-        Some(Bounds::new(balls))
+        Some(atom_balls(&self.atoms))
     }
 }
 
