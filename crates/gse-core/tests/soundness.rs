@@ -25,6 +25,32 @@ fn narrow(x: Interval) -> bool {
     !x.is_bounded() || x.mag() > 1e6 || x.width() <= 1e-7 * (1.0 + x.mag())
 }
 
+/// The segment enclosure `e` over `t` meets the point enclosure `at` of the function `what` at
+/// `s`, in value and (where the point's derivative is bounded) in derivative.
+fn holds(
+    what: &str,
+    s: f64,
+    at: Enclosure,
+    e: Enclosure,
+    t: Interval,
+) -> Result<(), TestCaseError> {
+    prop_assert!(
+        meets(at.f, e.f),
+        "{what}({s}) ∈ {} is outside {} over {t}",
+        at.f,
+        e.f
+    );
+    if at.df.is_bounded() {
+        prop_assert!(
+            meets(at.df, e.df),
+            "{what}'({s}) ∈ {} is outside {} over {t}",
+            at.df,
+            e.df
+        );
+    }
+    Ok(())
+}
+
 fn check(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestCaseError> {
     let tight = field.enclose(ray, t);
     let generic = field.enclose_generic(ray, t);
@@ -50,20 +76,7 @@ fn check(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestC
             at.f
         );
         for (name, e) in [("tight", tight), ("generic", generic)] {
-            prop_assert!(
-                meets(at.f, e.f),
-                "{name}: F({s}) ∈ {} is outside {} over {t}",
-                at.f,
-                e.f
-            );
-            if at.df.is_bounded() {
-                prop_assert!(
-                    meets(at.df, e.df),
-                    "{name}: F'({s}) ∈ {} is outside {} over {t}",
-                    at.df,
-                    e.df
-                );
-            }
+            holds(&format!("{name}: F"), s, at, e, t)?;
         }
     }
     Ok(())
@@ -103,15 +116,7 @@ fn check_root(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), 
         if g.v.is_empty() {
             continue;
         }
-        prop_assert!(meets(g.v, e.f), "G({s}) ∈ {} outside {} over {t}", g.v, e.f);
-        if g.d.is_bounded() {
-            prop_assert!(
-                meets(g.d, e.df),
-                "G'({s}) ∈ {} outside {} over {t}",
-                g.d,
-                e.df
-            );
-        }
+        holds("G", s, g.into(), e, t)?;
         let at = field.root_value_enclosure(ray, s);
         prop_assert!(
             meets(g.v, at),
