@@ -496,26 +496,36 @@ fn random_points(
     Ok(())
 }
 
+/// Each atom of a blob field's list, built by `make` (which also names the fields its errors
+/// may point at), with errors placed at the field or else at the atom.
+fn atom_list<R, A>(
+    cx: &Ctx,
+    list: &[Spanned<R>],
+    make: impl Fn(&R) -> (Result<A, ModelError>, [(&'static str, Option<Span>); 3]),
+) -> Result<Vec<A>, SceneError> {
+    let mut atoms = Vec::with_capacity(list.len().min(MAX_POINTS));
+    for a in list {
+        let (atom, spans) = make(a.get_ref());
+        atoms.push(cx.check(atom, &spans, &a.span())?);
+    }
+    Ok(atoms)
+}
+
 fn blinn(cx: &Ctx, b: &Spanned<RawBlinn>) -> Result<BlinnBlobs, SceneError> {
     let r = b.get_ref();
-    let mut atoms = Vec::with_capacity(r.atoms.get_ref().len().min(MAX_POINTS));
-    for a in r.atoms.get_ref() {
-        let ar = a.get_ref();
+    let atoms = atom_list(cx, r.atoms.get_ref(), |ar: &RawBlinnAtom| {
+        let atom = BlinnAtom::new(
+            DVec3::from_array(*ar.centre.get_ref()),
+            *ar.radius.get_ref(),
+            *ar.blobbiness.get_ref(),
+        );
         let spans = [
             ("centre", Some(ar.centre.span())),
             ("radius", Some(ar.radius.span())),
             ("blobbiness", Some(ar.blobbiness.span())),
         ];
-        atoms.push(cx.check(
-            BlinnAtom::new(
-                DVec3::from_array(*ar.centre.get_ref()),
-                *ar.radius.get_ref(),
-                *ar.blobbiness.get_ref(),
-            ),
-            &spans,
-            &a.span(),
-        )?);
-    }
+        (atom, spans)
+    })?;
     let spans = [
         ("threshold", Some(r.threshold.span())),
         ("atoms", Some(r.atoms.span())),
@@ -529,24 +539,19 @@ fn blinn(cx: &Ctx, b: &Spanned<RawBlinn>) -> Result<BlinnBlobs, SceneError> {
 
 fn soft(cx: &Ctx, s: &Spanned<RawSoft>) -> Result<SoftObjects, SceneError> {
     let r = s.get_ref();
-    let mut atoms = Vec::with_capacity(r.atoms.get_ref().len().min(MAX_POINTS));
-    for a in r.atoms.get_ref() {
-        let ar = a.get_ref();
+    let atoms = atom_list(cx, r.atoms.get_ref(), |ar: &RawSoftAtom| {
+        let atom = SoftAtom::new(
+            DVec3::from_array(*ar.centre.get_ref()),
+            *ar.radius.get_ref(),
+            *ar.strength.get_ref(),
+        );
         let spans = [
             ("centre", Some(ar.centre.span())),
             ("radius", Some(ar.radius.span())),
             ("strength", Some(ar.strength.span())),
         ];
-        atoms.push(cx.check(
-            SoftAtom::new(
-                DVec3::from_array(*ar.centre.get_ref()),
-                *ar.radius.get_ref(),
-                *ar.strength.get_ref(),
-            ),
-            &spans,
-            &a.span(),
-        )?);
-    }
+        (atom, spans)
+    })?;
     let spans = [
         ("threshold", span_of(&r.threshold)),
         ("atoms", Some(r.atoms.span())),
