@@ -153,35 +153,36 @@ impl Editor {
 
     /// Adds a point of weight 1 beside the model's centroid and selects it.
     pub fn add_point(&mut self) -> bool {
-        let ok = self.edit_model(true, |m| {
+        self.push_point(|m| {
             let n = m.points().len() as f64;
             let c = m.points().iter().fold(DVec3::ZERO, |s, p| s + p.position()) / n;
-            let mut pts = m.points().to_vec();
-            pts.push(GravityPoint::new(
-                c + DVec3::new(m.size() * 0.5, m.size() * 0.25, 0.0),
-                1.0,
-            )?);
-            Self::rebuild(m, pts)
-        });
-        if ok {
-            self.selected = self.model().map(|m| m.points().len() - 1);
-        }
-        ok
+            GravityPoint::new(c + DVec3::new(m.size() * 0.5, m.size() * 0.25, 0.0), 1.0)
+        })
     }
 
     /// Duplicates point `i`, a little to the side (coincident points are not allowed), and
     /// selects the copy.
     pub fn duplicate(&mut self, i: usize) -> bool {
-        let ok = self.edit_model(true, |m| {
+        self.push_point(|m| {
             let p = *m
                 .points()
                 .get(i)
                 .ok_or_else(|| ModelError::new("points", format!("has no point {i}")))?;
-            let mut pts = m.points().to_vec();
-            pts.push(GravityPoint::new(
+            GravityPoint::new(
                 p.position() + DVec3::new(m.size() * 0.3, 0.0, 0.0),
                 p.weight(),
-            )?);
+            )
+        })
+    }
+
+    /// Appends the point `make` gives for the current model (an undoable edit) and selects it.
+    fn push_point(
+        &mut self,
+        make: impl FnOnce(&GseModel) -> Result<GravityPoint, ModelError>,
+    ) -> bool {
+        let ok = self.edit_model(true, |m| {
+            let mut pts = m.points().to_vec();
+            pts.push(make(m)?);
             Self::rebuild(m, pts)
         });
         if ok {
@@ -310,5 +311,30 @@ impl Editor {
             .and_then(|p| p.file_name())
             .map_or("untitled".into(), |n| n.to_string_lossy().into_owned());
         format!("GSE — {name}{}", if self.dirty { " *" } else { "" })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn duplicating_a_point_adds_a_selected_copy_beside_it_and_undo_removes_it() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
+        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let mut ed = Editor::new(scene, None);
+        let before = ed.model().unwrap().points().to_vec();
+        assert!(ed.duplicate(3));
+        let pts = ed.model().unwrap().points();
+        assert_eq!(pts.len(), before.len() + 1);
+        let copy = pts[before.len()];
+        assert_eq!(copy.weight(), before[3].weight());
+        assert!((copy.position() - before[3].position()).length() > 0.0);
+        assert_eq!(ed.selected, Some(before.len()));
+        assert!(!ed.duplicate(99), "no point 99");
+        assert_eq!(ed.model().unwrap().points().len(), before.len() + 1);
+        ed.undo();
+        assert_eq!(ed.model().unwrap().points(), &before[..]);
     }
 }
