@@ -215,7 +215,7 @@ impl Field for GseModel {
         let pts = self.points();
         if self.weights_never_flip() {
             if let Some(g) = self.power_sum() {
-                return Some(Bounds::new(crate::tight_balls::tight_balls(self, g)));
+                return Some(Bounds::new(crate::tight_balls::tight_balls(g)));
             }
             let balls = pts
                 .iter()

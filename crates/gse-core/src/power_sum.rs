@@ -109,6 +109,21 @@ impl PowerSum {
         Some(g)
     }
 
+    /// The gravity points of non-zero weight, as (position, weight).
+    pub(crate) fn points(&self) -> impl Iterator<Item = (DVec3, f64)> + '_ {
+        (0..self.weights.len()).map(|i| {
+            (
+                DVec3::new(self.xs[i], self.ys[i], self.zs[i]),
+                self.weights[i],
+            )
+        })
+    }
+
+    /// The model's size d.
+    pub(crate) fn size(&self) -> f64 {
+        self.size
+    }
+
     /// u^(−k−extra); small integer powers as products (libm's powi is an out-of-line call).
     #[inline]
     fn pow_neg(&self, u: f64, extra: i32) -> f64 {

@@ -25,7 +25,6 @@
 //! rounding bound.
 
 use crate::bounds::Ball;
-use crate::model::GseModel;
 use crate::power_sum::{PowerSum, U, sum_interval};
 use gse_interval::Interval;
 
@@ -39,18 +38,13 @@ const PAIR_BUDGET: usize = 4_000_000;
 /// Rounds stop once no radius shrinks by more than this fraction.
 const SETTLED: f64 = 1e-3;
 
-/// Balls around the points of positive weight that hold the surface of `model`, which must be
-/// `inverse-power` with no bumps and no negative weight (its root function is `g`). See the
-/// module docs.
-pub(crate) fn tight_balls(model: &GseModel, g: &PowerSum) -> Vec<Ball> {
-    let live: Vec<_> = model
-        .points()
-        .iter()
-        .filter(|p| p.weight() > 0.0)
-        .map(|p| (p.position(), p.weight()))
-        .collect();
+/// Balls around the points of positive weight that hold the surface of the model whose root
+/// function is `g`, which must have no negative weight. See the module docs.
+pub(crate) fn tight_balls(g: &PowerSum) -> Vec<Ball> {
+    // `g` holds only the points of non-zero, here positive, weight.
+    let live: Vec<_> = g.points().collect();
     let n = live.len();
-    let d = model.size();
+    let d = g.size();
     let mut rho = vec![d; n];
     let rounds = MAX_ROUNDS.min(PAIR_BUDGET / (n * n).max(1));
     if n >= 2 && rounds > 0 {
