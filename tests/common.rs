@@ -37,6 +37,7 @@ pub fn small(scene: &Scene, width: u32, solver: SolverKind, shadows: bool) -> Re
         solver,
         shadows,
         threads: None,
+        work_cap: RenderOptions::DEFAULT_WORK_CAP,
     }
 }
 

@@ -14,6 +14,7 @@ fn one_thread_and_two_threads_give_the_same_image_and_counters() {
             solver: SolverKind::Interval,
             shadows: true,
             threads: Some(threads),
+            work_cap: RenderOptions::DEFAULT_WORK_CAP,
         };
         Renderer::new(&scene, options)
             .render(&|_, _| {}, &AtomicBool::new(false))

@@ -37,7 +37,8 @@ fn every_pixel_agrees_with_the_analytic_sphere() {
                 // own sample of that pixel.
                 let mut c = Default::default();
                 let world = gse_render::world::World::new(&scene);
-                let solver = SolverKind::Interval.build(world.scale());
+                let solver = SolverKind::Interval
+                    .build(world.scale(), gse_render::RenderOptions::DEFAULT_WORK_CAP);
                 let hit = world
                     .trace(
                         solver.as_ref(),

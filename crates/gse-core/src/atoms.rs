@@ -22,6 +22,8 @@ pub trait Atom {
     fn cutoff_sq(&self) -> f64;
     /// The radius of the ball outside which the term no longer matters to the surface.
     fn reach(&self) -> f64;
+    /// The atom's own radius R_i: the size of the features it makes.
+    fn radius(&self) -> f64;
     /// The term as a function of the squared distance q = |x − c|², in any numeric type.
     fn term<T: Real>(&self, q: T) -> T;
     /// Encloses the term and its derivative along a ray of speed `speed` (= |dir|) anywhere
@@ -62,6 +64,11 @@ pub fn atom_balls<A: Atom>(atoms: &[A]) -> Bounds {
             })
             .collect(),
     )
+}
+
+/// The smallest atom radius: a blob field's feature size.
+pub fn smallest_radius<A: Atom>(atoms: &[A]) -> f64 {
+    atoms.iter().map(A::radius).fold(f64::INFINITY, f64::min)
 }
 
 /// Squared distance from `x` to `c`, in any numeric type.

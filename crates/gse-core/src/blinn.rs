@@ -5,7 +5,7 @@
 //! cut-off ball F ≥ T (1 − ε) > 0, and a culled atom adds its tail [0, ε T / n] (and a bounded
 //! slope) as an interval.
 
-use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula};
+use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula, smallest_radius};
 use crate::bounds::Bounds;
 use crate::error::{ModelError, count, finite_vec, negative, positive};
 use crate::field::{Enclosure, Field, Formula};
@@ -80,6 +80,9 @@ impl Atom for BlinnAtom {
     fn centre(&self) -> DVec3 {
         self.centre
     }
+    fn radius(&self) -> f64 {
+        self.radius
+    }
     fn cutoff_sq(&self) -> f64 {
         self.cutoff_sq
     }
@@ -149,5 +152,8 @@ impl Field for BlinnBlobs {
     /// The union of the cut-off balls: outside all of them F ≥ T (1 − 1e-4) > 0.
     fn bounds(&self) -> Option<Bounds> {
         Some(atom_balls(&self.atoms))
+    }
+    fn feature_size(&self) -> f64 {
+        smallest_radius(&self.atoms)
     }
 }

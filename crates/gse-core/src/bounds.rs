@@ -3,7 +3,8 @@
 //! A bound is a union of balls. The renderer clips each ray to it, so the solver only ever
 //! searches the parts of a ray that can hold surface. Each ball is enlarged by a relative margin
 //! before clipping, because the surface may touch a ball's boundary (a one-point GSE model is
-//! exactly its ball's sphere) and the float ray–sphere test must not cut it off.
+//! exactly its ball's sphere) and the ray–sphere test, done in interval arithmetic, must not cut
+//! it off: [`Ball::clip`] returns an interval of t that holds the exact chord.
 
 use crate::ray::Ray;
 use glam::DVec3;
@@ -18,32 +19,48 @@ pub struct Ball {
     pub radius: f64,
 }
 
-/// Relative enlargement of every ball before a ray is clipped to it.
+/// Relative enlargement of every ball's radius before a ray is clipped to it: room for the
+/// rounding in radii that were derived (a cut-off's square root, a shrunk ball's proof), which
+/// is a few ulps, far below this.
 const MARGIN: f64 = 1e-7;
 
 impl Ball {
-    /// The ray parameters where the ray is inside the (slightly enlarged) ball, if any.
+    /// The ray parameters where the ray is inside the (slightly enlarged) ball, if any: an
+    /// interval that holds every t with |o + t·v − c| ≤ r for the exact f64 ray, computed in
+    /// interval arithmetic.
+    ///
+    /// With w = o − c, the chord is t = (−w·v ± √disc) / (v·v) where
+    /// disc = (v·v) r² − |w × v|². That form is the stable one: |w|²(v·v) − (w·v)² would cancel
+    /// to the tiny disc of a distant camera (its terms are |w|² ≈ 10¹⁰ times larger for a unit
+    /// ball seen from 10⁵ away), while each component of w × v is a difference of products of
+    /// the size of the chord's own distance from c, so its rounding error is u·|w||v| and the
+    /// error of disc is u·|w|·|v|·r|v| instead of u·|w|²|v|². Every operation rounds outward
+    /// (tightest interval ops), so no margin has to be argued: the result holds the exact chord.
     pub fn clip(&self, ray: &Ray) -> Option<(f64, f64)> {
-        let r = self.radius * (1.0 + MARGIN) + MARGIN * (self.centre.abs().max_element() + 1e-300);
-        let oc = ray.origin - self.centre;
-        let a = ray.dir.length_squared();
-        let half_b = oc.dot(ray.dir);
-        // |oc|² − r², written as a product so it does not cancel catastrophically near the
-        // sphere: (|oc| − r)(|oc| + r).
-        let l = oc.length();
-        let c = (l - r) * (l + r);
-        let disc = half_b * half_b - a * c;
-        if disc < 0.0 || a == 0.0 {
+        let r = Interval::point(self.radius) * (1.0 + MARGIN);
+        let (o, v, c) = (
+            ray.origin.to_array(),
+            ray.dir.to_array(),
+            self.centre.to_array(),
+        );
+        let w: [Interval; 3] = std::array::from_fn(|k| Interval::point(o[k]) - c[k]);
+        let v: [Interval; 3] = std::array::from_fn(|k| Interval::point(v[k]));
+        let vv = v[0].sqr() + v[1].sqr() + v[2].sqr();
+        if vv.hi() == 0.0 {
+            return None;
+        }
+        let wv = w[0] * v[0] + w[1] * v[1] + w[2] * v[2];
+        let cross = (w[1] * v[2] - w[2] * v[1]).sqr()
+            + (w[2] * v[0] - w[0] * v[2]).sqr()
+            + (w[0] * v[1] - w[1] * v[0]).sqr();
+        let disc = vv * r.sqr() - cross;
+        if disc.is_empty() || disc.hi() < 0.0 {
             return None;
         }
         let s = disc.sqrt();
-        // The numerically stable pair of roots.
-        let q = -(half_b + half_b.signum() * s);
-        let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { (q / a, c / q) };
-        let (t0, t1) = (t0.min(t1), t0.max(t1));
-        // A few ulps of slack on t, relative to the larger root.
-        let slack = 1e-12 * (t0.abs().max(t1.abs()) + r / a.sqrt());
-        Some((t0 - slack, t1 + slack))
+        let t0 = ((-wv - s) / vv).lo();
+        let t1 = ((-wv + s) / vv).hi();
+        (t0 <= t1).then_some((t0, t1))
     }
 
     /// Whether `x` lies in the ball.
@@ -95,14 +112,7 @@ impl Bounds {
     pub fn clip_into(&self, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
         out.clear();
         for b in &self.balls {
-            if let Some((t0, t1)) = b.clip(ray) {
-                let seg = Interval::new(t0, t1)
-                    .unwrap_or(Interval::EMPTY)
-                    .intersection(range);
-                if !seg.is_empty() {
-                    out.push(seg);
-                }
-            }
+            push_chord(b, ray, range, out);
         }
         out.sort_by(|a, b| a.lo().total_cmp(&b.lo()));
         let mut merged = 0;
@@ -115,6 +125,24 @@ impl Bounds {
             }
         }
         out.truncate(merged);
+    }
+
+    /// The part of `range` inside the one ball `b`, into `out` (cleared first).
+    pub fn clip_ball_into(b: &Ball, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
+        out.clear();
+        push_chord(b, ray, range, out);
+    }
+}
+
+/// Appends the chord of `b` along `ray`, within `range`, when it is not empty.
+fn push_chord(b: &Ball, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
+    if let Some((t0, t1)) = b.clip(ray) {
+        let seg = Interval::new(t0, t1)
+            .unwrap_or(Interval::EMPTY)
+            .intersection(range);
+        if !seg.is_empty() {
+            out.push(seg);
+        }
     }
 }
 

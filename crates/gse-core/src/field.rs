@@ -154,6 +154,12 @@ pub trait Field: Send + Sync {
     /// A region outside which F has no zero, where one can be proven.
     fn bounds(&self) -> Option<Bounds>;
 
+    /// The length the object's features are made of: the size d of a GSE model, the smallest
+    /// atom radius of a blob field. Solver tolerances are fractions of it (and of the ray's own
+    /// ulps), never of the scene's extent, so that a far-away point or object does not coarsen
+    /// them, and so that a model scaled by 2^k renders the same picture.
+    fn feature_size(&self) -> f64;
+
     /// The *root function* the solver isolates: S = c·F for some c(x) > 0, so it has F's zero
     /// set and F's sign, but may be much cheaper to enclose. F itself by default; see
     /// [`crate::power_sum`] for the case that overrides it. Enclosure of S and S' over `t`.

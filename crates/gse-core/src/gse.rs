@@ -172,6 +172,10 @@ impl Field for GseModel {
         self.enclose_tight(ray, t)
     }
 
+    fn feature_size(&self) -> f64 {
+        self.size()
+    }
+
     fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         match self.power_sum() {
             Some(g) => g.enclose(ray, t),

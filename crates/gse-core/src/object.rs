@@ -96,6 +96,9 @@ impl Field for AnyField {
     fn bounds(&self) -> Option<Bounds> {
         dispatch!(self, m => m.bounds())
     }
+    fn feature_size(&self) -> f64 {
+        dispatch!(self, m => m.feature_size())
+    }
     fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         dispatch!(self, m => m.root_enclose(ray, t))
     }

@@ -5,7 +5,7 @@
 //! skipped, and the union of the balls bounds the surface (outside it F = T > 0). C and C' both
 //! vanish at q = 1, so C(min(q, 1)) is the same function, written without a branch.
 
-use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula};
+use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula, smallest_radius};
 use crate::bounds::Bounds;
 use crate::error::{ModelError, count, finite, finite_vec, positive};
 use crate::field::{Enclosure, Field, Formula};
@@ -55,6 +55,9 @@ fn falloff<T: Real>(q: T) -> T {
 impl Atom for SoftAtom {
     fn centre(&self) -> DVec3 {
         self.centre
+    }
+    fn radius(&self) -> f64 {
+        self.radius
     }
     fn reach(&self) -> f64 {
         self.radius
@@ -124,6 +127,9 @@ impl Field for SoftObjects {
     /// The union of the atoms' balls of influence: outside all of them F = T > 0.
     fn bounds(&self) -> Option<Bounds> {
         Some(atom_balls(&self.atoms))
+    }
+    fn feature_size(&self) -> f64 {
+        smallest_radius(&self.atoms)
     }
 }
 

@@ -28,6 +28,7 @@ fn bench(c: &mut Criterion) {
             solver,
             shadows: true,
             threads: Some(2),
+            work_cap: RenderOptions::DEFAULT_WORK_CAP,
         };
         let renderer = Renderer::new(&scene, options);
         g.bench_function(solver.name(), |b| {

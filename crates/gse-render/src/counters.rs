@@ -18,6 +18,11 @@ pub struct Counters {
     pub refinement_steps: u64,
     /// Primary rays that hit a surface.
     pub hits: u64,
+    /// Primary hits that are *uncertified* (SPEC §3): tangent or double roots accepted at the
+    /// tolerance with 0 in both enclosures, no certified sign change.
+    pub uncertified: u64,
+    /// Searches stopped at the work cap (each reports an uncertified hit where it stopped).
+    pub capped: u64,
 }
 
 impl AddAssign for Counters {
@@ -27,6 +32,8 @@ impl AddAssign for Counters {
         self.enclosures += o.enclosures;
         self.refinement_steps += o.refinement_steps;
         self.hits += o.hits;
+        self.uncertified += o.uncertified;
+        self.capped += o.capped;
     }
 }
 
@@ -56,11 +63,13 @@ impl RenderStats {
     pub fn report(&self) -> String {
         let c = &self.counters;
         format!(
-            "time              {:.3} s\nprimary rays      {}\nshadow rays       {}\nhits              {}\nenclosures        {}\nrefinement steps  {}\nenclosures/ray    {:.2}\nrays/s            {:.0}",
+            "time              {:.3} s\nprimary rays      {}\nshadow rays       {}\nhits              {}\nuncertified hits  {}\ncapped searches   {}\nenclosures        {}\nrefinement steps  {}\nenclosures/ray    {:.2}\nrays/s            {:.0}",
             self.time.as_secs_f64(),
             c.primary_rays,
             c.shadow_rays,
             c.hits,
+            c.uncertified,
+            c.capped,
             c.enclosures,
             c.refinement_steps,
             self.enclosures_per_primary_ray(),

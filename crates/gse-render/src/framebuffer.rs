@@ -1,5 +1,5 @@
 //! The framebuffer: linear RGBA plus the per-pixel layers the EXR output carries (depth, normal,
-//! enclosure count).
+//! enclosure count, uncertified hits).
 
 /// What one pixel holds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -12,6 +12,8 @@ pub struct Pixel {
     pub normal: [f32; 3],
     /// Enclosures evaluated for this pixel (primary and shadow rays).
     pub enclosures: u32,
+    /// Whether the hit is uncertified (a tangent root accepted at the tolerance, SPEC §3).
+    pub uncertified: bool,
 }
 
 impl Pixel {
@@ -22,6 +24,7 @@ impl Pixel {
             depth: f32::INFINITY,
             normal: [0.0; 3],
             enclosures: 0,
+            uncertified: false,
         }
     }
 

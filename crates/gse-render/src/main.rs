@@ -1,10 +1,11 @@
 //! `gse`: render GSE scenes headless, draw cross-sections, check scene files.
 
 use clap::{Parser, Subcommand};
+use gse_core::AnyField;
 use gse_core::scene::Scene;
-use gse_core::{AnyField, Field};
 use gse_render::output::{write_exr, write_png, write_rgb8_png};
 use gse_render::slice::{Axis, SlicePlane, draw};
+use gse_render::world::Region;
 use gse_render::{RenderOptions, Renderer, SolverKind};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -185,6 +186,11 @@ fn render(
         PathBuf::from(format!("{stem}.png"))
     });
     let renderer = Renderer::new(&scene, options);
+    for (i, o) in renderer.world().objects().iter().enumerate() {
+        if let Region::Assumed(ball) = &o.region {
+            eprintln!("warning: object {i}: {}", assumed_warning(ball));
+        }
+    }
     let bar = std::io::stderr().is_terminal().then(|| {
         let bar = ProgressBar::new(renderer.tiles().len() as u64);
         bar.set_style(
@@ -222,6 +228,16 @@ fn render(
         println!("{}", render_stats.report());
     }
     Ok(())
+}
+
+/// What `gse check` and `gse render` say of an object whose surface has no proven bound.
+fn assumed_warning(ball: &gse_core::Ball) -> String {
+    format!(
+        "no provable bound (the weights balance far away): its surface is searched only within \
+         radius {:.3} of {:?}, and nothing outside that ball is drawn",
+        ball.radius,
+        ball.centre.to_array()
+    )
 }
 
 fn slice(path: &Path, axis: Axis, at: f64, output: &Path, size: u32) -> Result<(), String> {
@@ -278,8 +294,8 @@ fn check(path: &Path) -> Result<(), String> {
                 m.threshold()
             ),
         };
-        let bound = match o.field.bounds() {
-            Some(b) => {
+        let bound = match Region::of(&o.field) {
+            Region::Proven(b) => {
                 let ball = b.enclosing_ball();
                 let (least, most) = b.balls().iter().fold((f64::INFINITY, 0.0f64), |(l, m), b| {
                     (l.min(b.radius), m.max(b.radius))
@@ -292,7 +308,7 @@ fn check(path: &Path) -> Result<(), String> {
                     ball.centre.to_array()
                 )
             }
-            None => "no provable bound: rays are searched over the scene's extent".into(),
+            Region::Assumed(ball) => assumed_warning(&ball),
         };
         println!("  object {i} ({name}): {what}; {bound}");
     }

@@ -1,4 +1,5 @@
-//! Image files: PNG (8-bit sRGB) and OpenEXR (linear RGBA, depth, normal, enclosure count).
+//! Image files: PNG (8-bit sRGB) and OpenEXR (linear RGBA, depth, normal, enclosure count,
+//! uncertified hits).
 //! Every file is written to a temporary name beside its target and renamed into place, so a
 //! failed write never leaves half an image where a good one was.
 
@@ -71,7 +72,8 @@ pub fn write_png(fb: &Framebuffer, path: &Path) -> Result<(), OutputError> {
 }
 
 /// The framebuffer as OpenEXR: channels R, G, B, A (linear), Z (distance along the ray; +∞ on
-/// the background), N.X, N.Y, N.Z (world-space normal) and enclosures (u32).
+/// the background), N.X, N.Y, N.Z (world-space normal), enclosures (u32) and uncertified (u32: 1
+/// where the hit is an uncertified tangent root, SPEC §3; 0 elsewhere).
 pub fn write_exr(fb: &Framebuffer, path: &Path) -> Result<(), OutputError> {
     use exr::prelude::*;
     atomic_write(path, |tmp| {
@@ -86,6 +88,7 @@ pub fn write_exr(fb: &Framebuffer, path: &Path) -> Result<(), OutputError> {
             .with_channel("N.Y")
             .with_channel("N.Z")
             .with_channel("enclosures")
+            .with_channel("uncertified")
             .with_pixel_fn(|pos: Vec2<usize>| {
                 let p = &fb.pixels()[pos.y() * w + pos.x()];
                 (
@@ -98,6 +101,7 @@ pub fn write_exr(fb: &Framebuffer, path: &Path) -> Result<(), OutputError> {
                     p.normal[1],
                     p.normal[2],
                     p.enclosures,
+                    u32::from(p.uncertified),
                 )
             });
         let image = Image::from_channels((w, fb.height() as usize), channels);

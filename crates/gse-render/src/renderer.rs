@@ -30,9 +30,16 @@ pub struct RenderOptions {
     pub shadows: bool,
     /// Worker threads (`None`: all cores).
     pub threads: Option<usize>,
+    /// The most enclosures and refinement steps one search along one ray may take (see
+    /// [`crate::solver`]); searches that reach it are counted in [`Counters::capped`].
+    pub work_cap: u64,
 }
 
 impl RenderOptions {
+    /// The default work cap: far above what any ray of the bundled scenes takes (a few hundred
+    /// at most), low enough that a pathological ray costs a fraction of a second.
+    pub const DEFAULT_WORK_CAP: u64 = 200_000;
+
     /// The scene's own image size, the interval solver, shadows on, all cores.
     pub fn for_scene(scene: &Scene) -> RenderOptions {
         RenderOptions {
@@ -41,6 +48,7 @@ impl RenderOptions {
             solver: SolverKind::Interval,
             shadows: true,
             threads: None,
+            work_cap: RenderOptions::DEFAULT_WORK_CAP,
         }
     }
 }
@@ -98,7 +106,7 @@ impl Renderer {
     /// A renderer for `scene` with `options`.
     pub fn new(scene: &Scene, options: RenderOptions) -> Renderer {
         let world = World::new(scene);
-        let solver = options.solver.build(world.scale());
+        let solver = options.solver.build(world.scale(), options.work_cap);
         Renderer {
             camera: Camera::new(&scene.camera, options.width, options.height),
             lights: scene.lights.clone(),
@@ -117,7 +125,10 @@ impl Renderer {
             lights: self.lights.clone(),
             background: self.background,
             world: self.world.clone(),
-            solver: self.options.solver.build(self.world.scale()),
+            solver: self
+                .options
+                .solver
+                .build(self.world.scale(), self.options.work_cap),
             options: RenderOptions {
                 shadows,
                 ..self.options
@@ -173,6 +184,7 @@ impl Renderer {
             return p;
         };
         c.hits += 1;
+        c.uncertified += u64::from(!hit.certified);
         let x = ray.at(hit.t);
         let n = self.world.normal(hit.object, x, -ray.dir);
         let rgb = shade(
@@ -192,6 +204,7 @@ impl Renderer {
             depth: hit.t as f32,
             normal: n.as_vec3().to_array(),
             enclosures: (c.enclosures - before).min(u64::from(u32::MAX)) as u32,
+            uncertified: !hit.certified,
         }
     }
 
@@ -309,6 +322,7 @@ mod tests {
             solver: SolverKind::Interval,
             shadows,
             threads: Some(1),
+            work_cap: RenderOptions::DEFAULT_WORK_CAP,
         };
         let full = Renderer::new(&scene, options(true));
         let quick = full.with_shadows(false);

@@ -9,9 +9,16 @@ use gse_core::Ray;
 use gse_core::scene::{Light, LightKind};
 use gse_interval::Interval;
 
-/// How far (in units of the world's scale) a shadow ray's origin is lifted off the surface
-/// along the normal, so that it does not find its own starting point as a hit.
+/// How far (in units of the object's feature size) a shadow ray's origin is lifted off the
+/// surface along the normal, so that it does not find its own starting point as a hit: 100
+/// times the isolation tolerance, which bounds how far the hit may lie from the surface.
 const SHADOW_OFFSET: f64 = 1e-5;
+
+/// The lift off the surface at `x` for an object of feature size `feature`: the offset above,
+/// and at least a few ulps of x's coordinates (a hit far from the origin is only known to those).
+pub fn shadow_offset(feature: f64, x: DVec3) -> f64 {
+    (SHADOW_OFFSET * feature).max(64.0 * f64::EPSILON * x.abs().max_element())
+}
 
 /// Shades a hit of object `object` at `x` with unit normal `n` (facing the viewer along `-view`)
 /// in linear RGB.
@@ -28,11 +35,12 @@ pub fn shade(
     c: &mut Counters,
     scratch: &mut Vec<Interval>,
 ) -> [f64; 3] {
+    use gse_core::Field;
     let m = &world.objects()[object].material;
     let albedo = DVec3::from_array(m.colour());
     let mut colour = albedo * m.ambient();
     let eye = -view.normalize();
-    let origin = x + n * (SHADOW_OFFSET * world.scale());
+    let origin = x + n * shadow_offset(world.objects()[object].field.feature_size(), x);
     for light in lights {
         let (to_light, distance) = match light.kind() {
             LightKind::Point(p) => {

@@ -1,5 +1,5 @@
-//! The scene as the renderer traces it: each object with its bounding volume resolved once, and
-//! the one routine that finds where a ray first meets any object.
+//! The scene as the renderer traces it: each object with the region its surface is searched in
+//! resolved once, and the one routine that finds where a ray first meets any object.
 
 use crate::counters::Counters;
 use crate::solver::{Query, Solver};
@@ -8,13 +8,71 @@ use gse_core::scene::{Material, Scene};
 use gse_core::{AnyField, Ball, Bounds, Field, Ray};
 use gse_interval::Interval;
 
+/// Where an object's surface is searched.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Region {
+    /// A proven bound: the field has no zero outside it.
+    Proven(Bounds),
+    /// No bound could be proven (weights that balance far away, so F's sign there is not
+    /// settled): the surface is searched only inside this ball, and anything outside it is not
+    /// drawn. See [`Region::assumed_for`].
+    Assumed(Ball),
+}
+
+impl Region {
+    /// The search ball of a field without a proven bound: around the ball holding its points,
+    /// twice that ball's radius plus four feature sizes (scale-free, so the same picture at
+    /// every scale). A heuristic, and said so by `gse check` and `gse render`.
+    pub fn assumed_for(field: &AnyField) -> Ball {
+        let centres = field.centres();
+        let pts = Bounds::new(
+            centres
+                .iter()
+                .map(|&c| Ball {
+                    centre: c,
+                    radius: 0.0,
+                })
+                .collect(),
+        );
+        let b = pts.enclosing_ball();
+        Ball {
+            centre: b.centre,
+            radius: 2.0 * b.radius + 4.0 * field.feature_size(),
+        }
+    }
+
+    /// The region of `field`: its proven bounds, else the assumed ball.
+    pub fn of(field: &AnyField) -> Region {
+        match field.bounds() {
+            Some(b) => Region::Proven(b),
+            None => Region::Assumed(Region::assumed_for(field)),
+        }
+    }
+
+    /// One ball holding the region.
+    pub fn enclosing_ball(&self) -> Ball {
+        match self {
+            Region::Proven(b) => b.enclosing_ball(),
+            Region::Assumed(b) => *b,
+        }
+    }
+
+    /// The parts of `range` along `ray` inside the region, sorted and disjoint, into `out`.
+    fn clip_into(&self, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
+        match self {
+            Region::Proven(b) => b.clip_into(ray, range, out),
+            Region::Assumed(b) => Bounds::clip_ball_into(b, ray, range, out),
+        }
+    }
+}
+
 /// One object ready to trace.
 #[derive(Clone, Debug)]
 pub struct WorldObject {
     /// The field.
     pub field: AnyField,
-    /// Its proven bounding volume, or `None` (then rays are searched over the world's extent).
-    pub bounds: Option<Bounds>,
+    /// Where its surface is searched.
+    pub region: Region,
     /// Its material.
     pub material: Material,
 }
@@ -26,9 +84,11 @@ pub struct Hit {
     pub t: f64,
     /// Which object.
     pub object: usize,
+    /// Whether the root is certified (see [`crate::solver::Root`]).
+    pub certified: bool,
 }
 
-/// All objects, and the extent used for fields without a bound.
+/// All objects, and the extent that holds them.
 #[derive(Clone, Debug)]
 pub struct World {
     objects: Vec<WorldObject>,
@@ -36,42 +96,18 @@ pub struct World {
 }
 
 impl World {
-    /// Resolves each object's bounds and the world's extent (the ball holding every bound and
-    /// every gravity point, doubled for fields without a bound).
+    /// Resolves each object's region and the world's extent (the ball holding every region).
     pub fn new(scene: &Scene) -> World {
         let objects: Vec<WorldObject> = scene
             .objects
             .iter()
             .map(|o| WorldObject {
                 field: o.field.clone(),
-                bounds: o.field.bounds(),
+                region: Region::of(&o.field),
                 material: scene.material_of(o).clone(),
             })
             .collect();
-        let mut balls = Vec::new();
-        for o in &objects {
-            match &o.bounds {
-                Some(b) => balls.push(b.enclosing_ball()),
-                None => {
-                    let centres = o.field.centres();
-                    let pts = Bounds::new(
-                        centres
-                            .iter()
-                            .map(|&c| Ball {
-                                centre: c,
-                                radius: 0.0,
-                            })
-                            .collect(),
-                    );
-                    let b = pts.enclosing_ball();
-                    // No proof of where the surface ends: search generously around the points.
-                    balls.push(Ball {
-                        centre: b.centre,
-                        radius: 2.0 * b.radius + 1.0,
-                    });
-                }
-            }
-        }
+        let balls = objects.iter().map(|o| o.region.enclosing_ball()).collect();
         let extent = Bounds::new(balls).enclosing_ball();
         World { objects, extent }
     }
@@ -86,27 +122,10 @@ impl World {
         self.extent
     }
 
-    /// The scale tolerances are set by: the extent's radius.
+    /// The scene's size: the extent's radius. Only the march solver's step is set by it;
+    /// every tolerance follows the object and the ray instead (see [`crate::solver`]).
     pub fn scale(&self) -> f64 {
-        self.extent.radius.max(1e-9)
-    }
-
-    /// The parts of `range` along `ray` where object `i` may have surface.
-    fn segments(&self, i: usize, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
-        match &self.objects[i].bounds {
-            Some(b) => b.clip_into(ray, range, out),
-            None => {
-                out.clear();
-                if let Some((t0, t1)) = self.extent.clip(ray) {
-                    let s = Interval::new(t0, t1)
-                        .unwrap_or(Interval::EMPTY)
-                        .intersection(range);
-                    if !s.is_empty() {
-                        out.push(s);
-                    }
-                }
-            }
-        }
+        self.extent.radius
     }
 
     /// The nearest hit along `ray` with t in `range` (First), or any hit (Any).
@@ -120,20 +139,25 @@ impl World {
         scratch: &mut Vec<Interval>,
     ) -> Option<Hit> {
         let mut best: Option<Hit> = None;
-        for i in 0..self.objects.len() {
+        for (i, o) in self.objects.iter().enumerate() {
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });
-            self.segments(i, ray, limit, scratch);
+            o.region.clip_into(ray, limit, scratch);
             if scratch.is_empty() {
                 continue;
             }
-            if let Some(t) = solver.find(&self.objects[i].field, ray, scratch, query, c) {
+            if let Some(root) = solver.find(&o.field, ray, scratch, query, c) {
+                let hit = Hit {
+                    t: root.t,
+                    object: i,
+                    certified: root.certified,
+                };
                 if query == Query::Any {
-                    return Some(Hit { t, object: i });
+                    return Some(hit);
                 }
-                if best.is_none_or(|h| t < h.t) {
-                    best = Some(Hit { t, object: i });
+                if best.is_none_or(|h| root.t < h.t) {
+                    best = Some(hit);
                 }
             }
         }

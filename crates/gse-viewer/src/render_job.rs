@@ -174,6 +174,7 @@ fn worker(
                 solver: SolverKind::Interval,
                 shadows: true,
                 threads: None,
+                work_cap: RenderOptions::DEFAULT_WORK_CAP,
             },
         );
         let quick = full.with_shadows(false);

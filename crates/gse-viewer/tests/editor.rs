@@ -133,6 +133,7 @@ fn the_view_changes_after_an_edit_and_settles_to_the_renderers_image() {
         solver: SolverKind::Interval,
         shadows: true,
         threads: None,
+        work_cap: RenderOptions::DEFAULT_WORK_CAP,
     };
     let (fb, _) = Renderer::new(&scene, options)
         .render(&|_, _| {}, &AtomicBool::new(false))

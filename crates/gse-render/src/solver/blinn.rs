@@ -5,7 +5,7 @@
 //! before bracket a root, which is then refined. Roots between two samples with F > 0 at both
 //! are missed: the no-holes test counts how often.
 
-use super::{Query, Solver, refine};
+use super::{Query, Resolution, Root, Solver, refine};
 use crate::counters::Counters;
 use gse_core::{AnyField, Field, Ray};
 use gse_interval::Interval;
@@ -16,8 +16,11 @@ pub struct BlinnSolver {
     refine_tolerance: f64,
 }
 
+/// The most refinement steps per bracket (the refinement's own bound).
+const REFINE_BUDGET: u64 = 100;
+
 impl BlinnSolver {
-    /// With refinement to `refine_tolerance`.
+    /// With refinement to `refine_tolerance` of the object's feature size.
     pub fn new(refine_tolerance: f64) -> BlinnSolver {
         BlinnSolver { refine_tolerance }
     }
@@ -31,7 +34,8 @@ impl Solver for BlinnSolver {
         segments: &[Interval],
         _q: Query,
         c: &mut Counters,
-    ) -> Option<f64> {
+    ) -> Option<Root> {
+        let res = Resolution::new(field, ray, self.refine_tolerance);
         let vv = ray.dir.length_squared();
         let nearest: Vec<f64> = field
             .centres()
@@ -48,9 +52,13 @@ impl Solver for BlinnSolver {
                 let (f, _) = field.root_along(ray, t);
                 c.refinement_steps += 1;
                 if f <= 0.0 {
-                    return Some(match prev {
+                    let t = match prev {
                         None => t,
-                        Some(p) => refine(field, ray, p, (t, f), self.refine_tolerance, c),
+                        Some(p) => refine(field, ray, p, (t, f), res, REFINE_BUDGET, c),
+                    };
+                    return Some(Root {
+                        t,
+                        certified: false,
                     });
                 }
                 prev = Some((t, f));

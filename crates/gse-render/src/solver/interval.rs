@@ -4,11 +4,14 @@
 //! root; if F'(T) excludes 0, F is monotone, so there is exactly one root iff F changes sign
 //! between the ends — certified with point enclosures, not rounded values — and it is refined;
 //! otherwise the segment is split and the nearer half searched first. A segment narrower than
-//! the tolerance whose F and F' enclosures both hold 0 is a tangent or double root and is
-//! reported at its midpoint: that is what keeps grazing rays and thin features from leaving
-//! holes.
+//! the tolerance ([`Resolution`]) whose F and F' enclosures both hold 0 is a tangent or double
+//! root and is reported at its midpoint as an *uncertified* hit: that is what keeps grazing rays
+//! and thin features from leaving holes.
+//!
+//! An empty enclosure (F undefined on the segment: only exactly at a gravity point) decides
+//! nothing, at a segment's ends as over the segment: the segment is split like an undecided one.
 
-use super::{Query, Solver, refine};
+use super::{Query, Resolution, Root, Solver, refine};
 use crate::counters::Counters;
 use gse_core::{AnyField, Field, Ray};
 use gse_interval::Interval;
@@ -20,31 +23,45 @@ const MAX_DEPTH: usize = 96;
 /// The interval solver. See the module docs.
 #[derive(Clone, Copy, Debug)]
 pub struct IntervalSolver {
-    /// Segments narrower than this (in ray-parameter units) with 0 in both enclosures count as
-    /// a (tangent) root.
+    /// Segments narrower than this fraction of the object's feature size, with 0 in both
+    /// enclosures, count as a (tangent) root.
     pub tolerance: f64,
-    /// Refinement stops when the bracket is narrower than this.
+    /// Refinement stops when the bracket is narrower than this fraction of the feature size.
     pub refine_tolerance: f64,
     /// Whether a monotone segment is refined directly (false for the certified reference).
     pub monotone_shortcut: bool,
+    /// The most enclosures and refinement steps one search may take.
+    pub work_cap: u64,
+}
+
+/// What the ends of a monotone segment say.
+enum Ends {
+    /// F changes sign (or vanishes at an end): a root, certified or not.
+    Root(Root),
+    /// Both ends have the same certified sign: no root.
+    None,
+    /// An end's enclosure is empty: nothing is decided.
+    Undecided,
 }
 
 impl IntervalSolver {
-    /// The default solver with isolation tolerance `tolerance`.
-    pub fn new(tolerance: f64) -> IntervalSolver {
+    /// The default solver: isolation to `tolerance` of the feature size, refinement 10⁻⁶ finer.
+    pub fn new(tolerance: f64, work_cap: u64) -> IntervalSolver {
         IntervalSolver {
             tolerance,
             refine_tolerance: tolerance * 1e-6,
             monotone_shortcut: true,
+            work_cap,
         }
     }
 
     /// The certified reference: dense subdivision to `tolerance`, no shortcut.
-    pub fn reference(tolerance: f64) -> IntervalSolver {
+    pub fn reference(tolerance: f64, work_cap: u64) -> IntervalSolver {
         IntervalSolver {
             tolerance,
             refine_tolerance: tolerance,
             monotone_shortcut: false,
+            work_cap,
         }
     }
 
@@ -53,14 +70,25 @@ impl IntervalSolver {
         field: &AnyField,
         ray: &Ray,
         segment: Interval,
+        res: (Resolution, Resolution),
+        work: &mut u64,
         c: &mut Counters,
-    ) -> Option<f64> {
+    ) -> Option<Root> {
+        let (isolation, refinement) = res;
         let mut stack = [(Interval::EMPTY, 0usize); MAX_DEPTH + 2];
         stack[0] = (segment, 0);
         let mut len = 1;
         while len > 0 {
             len -= 1;
             let (t, depth) = stack[len];
+            if *work >= self.work_cap {
+                c.capped += 1;
+                return Some(Root {
+                    t: t.mid(),
+                    certified: false,
+                });
+            }
+            *work += 1;
             c.enclosures += 1;
             let e = field.root_enclose(ray, t);
             // An empty enclosure means F is undefined somewhere on T (a singular point, which
@@ -69,13 +97,17 @@ impl IntervalSolver {
                 continue;
             }
             if self.monotone_shortcut && !e.df.is_empty() && !e.df.contains(0.0) {
-                if let Some(root) = self.monotone(field, ray, t, c) {
-                    return Some(root);
+                match self.monotone(field, ray, t, refinement, work, c) {
+                    Ends::Root(root) => return Some(root),
+                    Ends::None => continue,
+                    Ends::Undecided => {}
                 }
-                continue;
             }
-            if t.width() <= self.tolerance || depth >= MAX_DEPTH {
-                return Some(t.mid());
+            if t.width() <= isolation.at(t.hi()) || depth >= MAX_DEPTH {
+                return Some(Root {
+                    t: t.mid(),
+                    certified: false,
+                });
             }
             let (near, far) = t.bisect();
             stack[len] = (far, depth + 1);
@@ -86,14 +118,25 @@ impl IntervalSolver {
     }
 
     /// On a segment where F is monotone: the root, if the ends' signs differ.
-    fn monotone(&self, field: &AnyField, ray: &Ray, t: Interval, c: &mut Counters) -> Option<f64> {
+    fn monotone(
+        &self,
+        field: &AnyField,
+        ray: &Ray,
+        t: Interval,
+        res: Resolution,
+        work: &mut u64,
+        c: &mut Counters,
+    ) -> Ends {
         let (a, b) = (t.lo(), t.hi());
         let (ea, eb) = (
             field.root_value_enclosure(ray, a),
             field.root_value_enclosure(ray, b),
         );
+        if ea.is_empty() || eb.is_empty() {
+            return Ends::Undecided;
+        }
         let sign = |e: Interval| {
-            if e.is_empty() || e.contains(0.0) {
+            if e.contains(0.0) {
                 0
             } else if e.lo() > 0.0 {
                 1
@@ -101,22 +144,27 @@ impl IntervalSolver {
                 -1
             }
         };
+        // An end where F's enclosure holds 0 is a point where F may vanish: a root within the
+        // rounding of that end, but not a certified sign change.
+        let at = |t: f64| {
+            Ends::Root(Root {
+                t,
+                certified: false,
+            })
+        };
         match (sign(ea), sign(eb)) {
-            (0, _) => Some(a),
-            (_, 0) => Some(b),
+            (0, _) => at(a),
+            (_, 0) => at(b),
             (sa, sb) if sa != sb => {
                 let (fa, _) = field.root_along(ray, a);
                 let (fb, _) = field.root_along(ray, b);
-                Some(refine(
-                    field,
-                    ray,
-                    (a, fa),
-                    (b, fb),
-                    self.refine_tolerance,
-                    c,
-                ))
+                let budget = self.work_cap.saturating_sub(*work);
+                let before = c.refinement_steps;
+                let t = refine(field, ray, (a, fa), (b, fb), res, budget, c);
+                *work += c.refinement_steps - before;
+                Ends::Root(Root { t, certified: true })
             }
-            _ => None,
+            _ => Ends::None,
         }
     }
 }
@@ -129,11 +177,16 @@ impl Solver for IntervalSolver {
         segments: &[Interval],
         _query: Query,
         c: &mut Counters,
-    ) -> Option<f64> {
+    ) -> Option<Root> {
+        let res = (
+            Resolution::new(field, ray, self.tolerance),
+            Resolution::new(field, ray, self.refine_tolerance),
+        );
+        let mut work = 0;
         // Nearest first, so the first root found is the first along the ray; a shadow ray's
         // "any" is satisfied by the same search.
         segments
             .iter()
-            .find_map(|&s| self.isolate(field, ray, s, c))
+            .find_map(|&s| self.isolate(field, ray, s, res, &mut work, c))
     }
 }

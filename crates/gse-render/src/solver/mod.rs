@@ -7,7 +7,21 @@
 //! - [`MarchSolver`] (`march`): fixed-step sampling for a sign change, then bisection: the naive
 //!   method, for comparison; misses features thinner than its step.
 //! - The certified reference (`reference`): the interval isolation with no monotonicity shortcut
-//!   and a much finer tolerance, used by the no-holes test as ground truth.
+//!   and a much finer tolerance, used by the no-holes test as a second opinion (it shares the
+//!   enclosures, so the independent judge is the high-precision truth in `tests/`).
+//!
+//! **Tolerances follow the object and the ray, never the scene.** A segment is resolved to
+//! [`Resolution::length`]: a fraction of the object's [feature size](gse_core::Field::feature_size)
+//! (d for a GSE model, the smallest atom radius for blobs), but never below a few ulps of the
+//! ray parameter and of the ray's origin, where no enclosure can decide any more. A far-away
+//! point or atom in the same scene, or a camera 10¹² away, changes neither.
+//!
+//! **Every loop is bounded.** Isolation stops at [`MAX_DEPTH`](interval) halvings and at the work
+//! cap (enclosures plus refinement steps per search, [`RenderOptions::work_cap`]
+//! (crate::RenderOptions::work_cap)); refinement takes at most 100 steps; marching at most
+//! 65,536 samples per segment. A search that reaches the cap is counted
+//! ([`Counters::capped`]) and reports an uncertified hit where it stopped: undecided space is
+//! never reported as empty.
 
 mod blinn;
 mod interval;
@@ -34,6 +48,18 @@ pub enum Query {
     Any,
 }
 
+/// A root found along a ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Root {
+    /// The ray parameter.
+    pub t: f64,
+    /// Whether a sign change of F is certified there: point enclosures of opposite sign at the
+    /// ends of the bracket it was refined in. `false` for a tangent or double root accepted at
+    /// the tolerance (0 in both enclosures, SPEC §3's *uncertified* hit), for a search stopped at
+    /// the work cap, and for the comparison solvers, which judge signs by rounded values.
+    pub certified: bool,
+}
+
 /// A root finder along rays.
 pub trait Solver: Send + Sync {
     /// A root of `field` along `ray` within `segments` (ray-parameter ranges, sorted and
@@ -45,7 +71,39 @@ pub trait Solver: Send + Sync {
         segments: &[Interval],
         query: Query,
         counters: &mut Counters,
-    ) -> Option<f64>;
+    ) -> Option<Root>;
+}
+
+/// The lengths a search along one ray resolves, from the object's feature size and the ray.
+#[derive(Clone, Copy, Debug)]
+pub struct Resolution {
+    /// The tolerance in space, `fraction × feature size`, converted to ray-parameter units.
+    length: f64,
+    /// |o|_∞ / |v|: the ray origin's magnitude in ray-parameter units, which bounds how finely
+    /// any enclosure along this ray can decide (w = o − p is rounded at that magnitude).
+    origin: f64,
+}
+
+/// How many ulps of the ray parameter (and of the origin) the finest resolution keeps: below a
+/// few ulps a segment cannot be halved, and enclosures cannot tell its points apart.
+const ULP_FLOOR: f64 = 8.0 * f64::EPSILON;
+
+impl Resolution {
+    /// `fraction` of `field`'s feature size along `ray`.
+    pub fn new(field: &AnyField, ray: &Ray, fraction: f64) -> Resolution {
+        use gse_core::Field;
+        let speed = ray.dir.length();
+        Resolution {
+            length: fraction * field.feature_size() / speed,
+            origin: ray.origin.abs().max_element() / speed,
+        }
+    }
+
+    /// The tolerance (ray-parameter units) for a segment or bracket near `t`: the object's
+    /// length, or the floor of a few ulps of t and of the origin where that is coarser.
+    pub fn at(&self, t: f64) -> f64 {
+        self.length.max(ULP_FLOOR * (t.abs() + self.origin))
+    }
 }
 
 /// The solvers by name, as `--solver` takes them.
@@ -55,7 +113,8 @@ pub enum SolverKind {
     Interval,
     /// Blinn's sorted isolation.
     Blinn,
-    /// Fixed-step marching; `step` is in units of the scene's size (its bounding radius).
+    /// Fixed-step marching; `step` is in units of the scene's size (its bounding radius): the
+    /// naive method as users of it set it, which is why it alone is tied to the scene.
     March {
         /// The step as a fraction of the scene's bounding radius.
         step: f64,
@@ -68,18 +127,19 @@ impl SolverKind {
     /// The default march step, as a fraction of the scene's bounding radius.
     pub const DEFAULT_MARCH_STEP: f64 = 1.0 / 64.0;
 
-    /// The solver, with tolerances scaled to a scene whose bounding radius is `scale`.
-    pub fn build(self, scale: f64) -> Box<dyn Solver> {
+    /// The solver, with at most `work_cap` enclosures and refinement steps per search; the
+    /// march step is scaled to a scene whose bounding radius is `scale`.
+    pub fn build(self, scale: f64, work_cap: u64) -> Box<dyn Solver> {
         let scale = if scale.is_finite() && scale > 0.0 {
             scale
         } else {
             1.0
         };
         match self {
-            SolverKind::Interval => Box::new(IntervalSolver::new(scale * 1e-7)),
-            SolverKind::Blinn => Box::new(BlinnSolver::new(scale * 1e-12)),
-            SolverKind::March { step } => Box::new(MarchSolver::new(step * scale, scale * 1e-12)),
-            SolverKind::Reference => Box::new(IntervalSolver::reference(scale * 1e-9)),
+            SolverKind::Interval => Box::new(IntervalSolver::new(1e-7, work_cap)),
+            SolverKind::Blinn => Box::new(BlinnSolver::new(1e-12)),
+            SolverKind::March { step } => Box::new(MarchSolver::new(step * scale, work_cap)),
+            SolverKind::Reference => Box::new(IntervalSolver::reference(1e-9, work_cap)),
         }
     }
 

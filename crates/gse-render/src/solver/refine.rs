@@ -1,15 +1,17 @@
 //! Root refinement inside an isolated bracket: Newton's method safeguarded by regula falsi
 //! (Illinois), after Blinn (SPEC §3).
 
+use super::Resolution;
 use crate::counters::Counters;
 use gse_core::{AnyField, Field, Ray};
 
 /// The most steps refinement takes; Newton converges in a handful, Illinois superlinearly, so
 /// this only bounds a pathological bracket.
-const MAX_STEPS: u32 = 100;
+const MAX_STEPS: u64 = 100;
 
 /// Refines a root of F along `ray` in the bracket [`a`, `b`] where F(a) = `fa` and F(b) = `fb`
-/// differ in sign (or one is zero), until the bracket is narrower than `tolerance`.
+/// differ in sign (or one is zero), until the bracket is narrower than `res` allows there, in at
+/// most `budget` (and at most 100) steps.
 ///
 /// Each step first tries Newton from the current iterate; a Newton step that leaves the bracket,
 /// or does not at least halve |F|, is replaced by an Illinois step (regula falsi that halves the
@@ -19,7 +21,8 @@ pub fn refine(
     ray: &Ray,
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),
-    tolerance: f64,
+    res: Resolution,
+    budget: u64,
     counters: &mut Counters,
 ) -> f64 {
     if fa == 0.0 {
@@ -36,7 +39,8 @@ pub fn refine(
     let mut last_f = f64::INFINITY;
     // Which end the previous Illinois step replaced (−1: b, +1: a, 0: none or a Newton step).
     let mut replaced = 0i8;
-    for _ in 0..MAX_STEPS {
+    for _ in 0..MAX_STEPS.min(budget) {
+        let tolerance = res.at(b);
         if b - a <= tolerance {
             break;
         }
