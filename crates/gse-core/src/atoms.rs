@@ -1,6 +1,12 @@
 //! The shared shape of the classic blob fields: F = T − Σ_i term_i(x), one term per atom, where
 //! a term is negligible (Blinn) or exactly zero (Wyvill) far from its atom.
 //!
+//! One difference in F can cancel: T − term_j where one atom's term is nearly T (Blinn's atom
+//! with blobbiness near 0 has term ≈ T wherever it reaches). Every evaluation therefore writes
+//! F = (T − term_j) − Σ_{i≠j} term_i for the atom j whose term is largest there, with
+//! T − term_j in the family's cancellation-free form ([`Atom::deficit`]). Which j is chosen
+//! depends on a rounded point, but every choice is the same F, so soundness does not.
+//!
 //! The culled enclosure visits each atom once: if the segment stays beyond the atom's cut-off
 //! radius (judged by the exact squared-distance range of [`crate::distance`]), the atom adds its
 //! bounded tail as an interval instead of being evaluated; otherwise its term is evaluated in
@@ -29,28 +35,68 @@ pub trait Atom {
     /// Encloses the term and its derivative along a ray of speed `speed` (= |dir|) anywhere
     /// beyond the cut-off radius.
     fn tail(&self, speed: f64) -> Dual<Interval>;
+    /// `threshold − term(q)`, written without cancellation where the family allows it (Blinn:
+    /// −T·expm1(B(q/R² − 1)), which keeps its sign however close B is to 0). The default is
+    /// the plain difference.
+    fn deficit<T: Real>(&self, threshold: f64, q: T) -> T {
+        T::cst(threshold) - self.term(q)
+    }
+    /// How large the term is at squared distance `q`, on any monotone scale: the atom with the
+    /// largest is the one whose [`Atom::deficit`] is taken. Constant by default (then the
+    /// first atom is chosen, which changes nothing for a family with the plain deficit).
+    fn dominance(&self, _q: f64) -> f64 {
+        0.0
+    }
 }
 
-/// F = T − Σ term_i at a point or over a segment, in any numeric type (no culling).
+/// The atom whose term is largest near `x` (see [`Atom::dominance`]); ties go to the first.
+fn dominant<A: Atom>(atoms: &[A], x: DVec3) -> usize {
+    let mut best = (0, f64::NEG_INFINITY);
+    for (i, a) in atoms.iter().enumerate() {
+        let d = a.dominance((x - a.centre()).length_squared());
+        if d > best.1 {
+            best = (i, d);
+        }
+    }
+    best.0
+}
+
+/// F = T − Σ term_i at a point or over a segment, in any numeric type (no culling), as
+/// (T − term_j) − Σ_{i≠j} term_i with j the dominant atom: the same number in exact arithmetic,
+/// but the one difference that can cancel is the family's [`Atom::deficit`].
 pub fn blob_formula<A: Atom, T: Real>(threshold: f64, atoms: &[A], x: [T; 3]) -> T {
-    atoms
-        .iter()
-        .fold(T::cst(threshold), |f, a| f - a.term(dist_sq(x, a.centre())))
+    let j = dominant(
+        atoms,
+        DVec3::new(x[0].midpoint(), x[1].midpoint(), x[2].midpoint()),
+    );
+    let base = atoms[j].deficit(threshold, dist_sq(x, atoms[j].centre()));
+    atoms.iter().enumerate().fold(base, |f, (i, a)| {
+        if i == j {
+            f
+        } else {
+            f - a.term(dist_sq(x, a.centre()))
+        }
+    })
 }
 
 /// The culled enclosure of F = T − Σ term_i over the segment `t` (see the module docs), before
 /// the mean-value refinement.
 pub fn blob_enclosure<A: Atom>(threshold: f64, atoms: &[A], ray: &Ray, t: Interval) -> Enclosure {
     let speed = ray.dir.length() * (1.0 + 1e-12);
-    let sum = atoms.iter().fold(Dual::constant(Interval::ZERO), |sum, a| {
+    let j = dominant(atoms, ray.at(t.mid()));
+    let mut base = Dual::constant(Interval::point(threshold));
+    let mut sum = Dual::constant(Interval::ZERO);
+    for (i, a) in atoms.iter().enumerate() {
         let q = segment_distance_sq(ray, t, a.centre());
-        sum + if q.v.lo() > a.cutoff_sq() {
-            a.tail(speed)
+        if q.v.lo() > a.cutoff_sq() {
+            sum = sum + a.tail(speed);
+        } else if i == j {
+            base = a.deficit(threshold, q);
         } else {
-            a.term(q)
+            sum = sum + a.term(q);
         }
-    });
-    (Dual::constant(Interval::point(threshold)) - sum).into()
+    }
+    (base - sum).into()
 }
 
 /// The union of the atoms' balls of [`Atom::reach`]: a blob field's bounds.

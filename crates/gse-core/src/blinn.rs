@@ -58,6 +58,11 @@ impl BlinnAtom {
         self.blobbiness
     }
 
+    /// B (q / R² − 1), the exponent of the term at squared distance q.
+    fn exponent<T: Real>(&self, r2: T) -> T {
+        (r2 / self.radius / self.radius - 1.0) * self.blobbiness
+    }
+
     /// Chooses the cut-off factor c so that the term beyond c R is ≤ `share` · T and r·e^(B r²/R²)
     /// is decreasing beyond it (c² ≥ 1 / (2|B|)), then encloses the tail there.
     fn with_cutoff(mut self, threshold: f64, share: f64) -> BlinnAtom {
@@ -90,7 +95,16 @@ impl Atom for BlinnAtom {
         self.cutoff_sq.sqrt()
     }
     fn term<T: Real>(&self, r2: T) -> T {
-        ((r2 / self.radius / self.radius - 1.0) * self.blobbiness).exp() * self.threshold
+        self.exponent(r2).exp() * self.threshold
+    }
+    fn deficit<T: Real>(&self, threshold: f64, r2: T) -> T {
+        // T − T·e^x = −T·expm1(x): relative accuracy for every x, so the sign is right even
+        // where x ≈ 1e-16 and e^x rounds to 1. (The owning molecule's T is the atom's own.)
+        debug_assert_eq!(threshold, self.threshold);
+        -(self.exponent(r2).exp_m1() * threshold)
+    }
+    fn dominance(&self, r2: f64) -> f64 {
+        self.exponent(r2)
     }
     fn tail(&self, speed: f64) -> Dual<Interval> {
         let s = (Interval::point(self.tail_slope) * speed).hi();

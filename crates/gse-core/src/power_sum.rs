@@ -1,25 +1,39 @@
 //! The fast root function of an `inverse-power` GSE model without bumps.
 //!
-//! With f = (d_max / d_i)^k and g = 0, F = d_max^k · G where
+//! With f = (d_max / d_i)^k and g = 0, F = d_max^k d^(1−k) · G where, in units of the size d
+//! (s_i = d_i / d),
 //!
 //! ```text
-//!     G(x) = Σ_i φ_i · h(d_i(x)),    h(u) = u^-k · (u − d).
+//!     G(x) = Σ_i φ_i · h(s_i(x)),    h(s) = s^-k · (s − 1).
 //! ```
 //!
-//! d_max^k > 0, so G has F's zero set and F's sign: the solver can isolate roots of G instead.
-//! G is a sum of terms that each depend on one distance only, and h has a simple shape:
-//! h' = u^(−k−1) ((1 − k) u + k d) vanishes only at u* = k d / (k − 1) (for k > 1), and
-//! h'' = k u^(−k−2) ((k − 1) u − (k + 1) d) only at u** = (k + 1) d / (k − 1). So the exact ranges
-//! of h and h' over a range of distances come from their values at the range's ends and at u*
-//! or u** when inside — a few flops per gravity point instead of a few dozen interval operations.
+//! d_max^k d^(1−k) > 0, so G has F's zero set and F's sign: the solver can isolate roots of G
+//! instead. Working in units of d makes G scale-free: a model scaled by 2^m has the same G at
+//! the scaled points, so nothing overflows or underflows with the scene's scale (d^-k alone
+//! would, at d = 2^40 and k = 60). G is a sum of terms that each depend on one distance only,
+//! and h has a simple shape: h' = s^(−k−1) ((1 − k) s + k) vanishes only at s* = k / (k − 1) (for
+//! k > 1), and h'' = k s^(−k−2) ((k − 1) s − (k + 1)) only at s** = (k + 1) / (k − 1). So the exact
+//! ranges of h and h' over a range of distances come from their values at the range's ends and
+//! at s* or s** when inside — a few flops per gravity point instead of a few dozen interval
+//! operations.
 //!
 //! Soundness without interval arithmetic per operation: every quantity is computed in f64 and
-//! then widened by a bound on its rounding error. With u = 2^-53, the distances carry at most
-//! 3u·S + 2u·|x| of error, where S is the sum of the magnitudes that went into them; h and h'
-//! carry at most 8u relative error at a given argument (a power, a subtraction, a product); a
-//! sum of n terms at most n·u·Σ|terms|. The widenings below use 32u, 64u and 4(n+2)u: several
-//! times those bounds. The soundness property tests hold this code against `Dual<Interval>`
-//! point enclosures.
+//! then widened by a bound on its rounding error (u = 2^-53):
+//! - a distance carries at most 3u·S + 2u·|x| of error, S the sum of the magnitudes that went
+//!   into it (widened by 32u of those); dividing by d adds one rounding (widened by 4u);
+//! - the power r^n = s^-n is formed from r = 1/s (one rounding, amplified n times) by at most
+//!   2 log₂ n products, so its relative error is at most (n + 2 log₂ n + 1)u; it is formed as a
+//!   power *of 1/s*, so that where s^-n overflows it is +∞ and where it underflows it is 0, never
+//!   0 where the true value is huge (which 1 / s^n would give). Non-integer k goes through libm's
+//!   pow (within 1 ulp). (s − 1) adds one rounding. [`PowerSum::term_err`] is twice the sum;
+//! - the linear factor (1 − k) s + k of h' cancels near s*: it is formed with one fused
+//!   multiply-add (one rounding of the exact value when 1 − k is exact, as it is for every
+//!   k ≥ ½), and an *absolute* error of 2u·|1 − k|·s·s^(−k−1) is added to every h' bound, which
+//!   also covers an inexact 1 − k;
+//! - a sum of n terms at most n·u·Σ|terms| (widened by 4(n+2)u).
+//!
+//! The soundness property tests hold this code against `Dual<Interval>` point enclosures; the
+//! scale tests render the same mask at 2^-40 … 2^40 with k up to 60.
 
 use crate::field::Enclosure;
 use crate::model::GseModel;
@@ -31,8 +45,8 @@ use gse_interval::Interval;
 pub(crate) const U: f64 = f64::EPSILON * 0.5;
 /// Widening of a distance: 32u of the magnitudes it was computed from.
 const DIST_ERR: f64 = 32.0 * U;
-/// Relative widening of h and h' at a point.
-const TERM_ERR: f64 = 64.0 * U;
+/// Relative widening of a distance divided by d (one rounding).
+const RATIO_ERR: f64 = 4.0 * U;
 
 /// The precomputed sum Σ φ_i h(d_i). See the module docs.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,16 +60,19 @@ pub struct PowerSum {
     k: f64,
     /// k as an integer when it is one (then powers are exact-ish products, and faster).
     k_int: Option<i32>,
+    /// The model's size d: distances are measured in units of it.
     size: f64,
-    /// Where h peaks (k d / (k − 1), or ∞ for k ≤ 1) and its value there.
+    /// The relative widening of h and h' at a point (see the module docs).
+    term_err: f64,
+    /// Where h peaks (k / (k − 1), or ∞ for k ≤ 1) and its value there.
     peak: f64,
     h_peak: f64,
-    /// Where h' is least ((k + 1) d / (k − 1), or ∞ for k ≤ 1) and its value there.
+    /// Where h' is least ((k + 1) / (k − 1), or ∞ for k ≤ 1) and its value there.
     trough: f64,
     dh_trough: f64,
 }
 
-/// A range of distances with the ranges of their slope.
+/// A range of distances in units of d, with the ranges of their slope.
 #[derive(Clone, Copy, Debug)]
 struct DistanceRange {
     lo: f64,
@@ -83,6 +100,15 @@ impl PowerSum {
             .filter(|p| p.weight() != 0.0)
             .collect();
         let size = model.size();
+        let k_int = (k.fract() == 0.0 && k <= 64.0).then_some(k as i32);
+        // The power of 1/s of the larger exponent, k + 1: (n + 2 log₂ n + 1)u; libm's pow: u.
+        let power = match k_int {
+            Some(n) => {
+                let n = f64::from(n + 1);
+                n + 2.0 * n.log2().ceil() + 1.0
+            }
+            None => 2.0,
+        };
         let mut g = PowerSum {
             xs: pts.iter().map(|p| p.position().x).collect(),
             ys: pts.iter().map(|p| p.position().y).collect(),
@@ -93,18 +119,19 @@ impl PowerSum {
                 .map(|p| p.position().abs().element_sum())
                 .collect(),
             k,
-            k_int: (k.fract() == 0.0 && k <= 64.0).then_some(k as i32),
+            k_int,
             size,
+            term_err: 2.0 * (power + 2.0) * U,
             peak: f64::INFINITY,
             h_peak: f64::INFINITY,
             trough: f64::INFINITY,
             dh_trough: f64::NEG_INFINITY,
         };
         if k > 1.0 {
-            g.peak = k * size / (k - 1.0);
-            g.h_peak = g.h(g.peak);
-            g.trough = (k + 1.0) * size / (k - 1.0);
-            g.dh_trough = g.dh(g.trough);
+            g.peak = k / (k - 1.0);
+            g.h_peak = g.h_unit(g.peak);
+            g.trough = (k + 1.0) / (k - 1.0);
+            g.dh_trough = g.dh_unit(g.trough).0;
         }
         Some(g)
     }
@@ -124,48 +151,70 @@ impl PowerSum {
         self.size
     }
 
-    /// u^(−k−extra); small integer powers as products (libm's powi is an out-of-line call).
+    /// s^(−k−extra), as a power of 1/s (see the module docs); small integer powers as
+    /// products (libm's powi is an out-of-line call).
     #[inline]
-    fn pow_neg(&self, u: f64, extra: i32) -> f64 {
+    fn pow_neg(&self, s: f64, extra: i32) -> f64 {
         match self.k_int.map(|k| k + extra) {
-            Some(1) => 1.0 / u,
-            Some(2) => 1.0 / (u * u),
-            Some(3) => 1.0 / (u * u * u),
-            Some(4) => {
-                let u2 = u * u;
-                1.0 / (u2 * u2)
+            Some(n) => {
+                let r = 1.0 / s;
+                match n {
+                    1 => r,
+                    2 => r * r,
+                    3 => r * r * r,
+                    4 => {
+                        let r2 = r * r;
+                        r2 * r2
+                    }
+                    n => r.powi(n),
+                }
             }
-            Some(n) => u.powi(-n),
-            None => u.powf(-(self.k + f64::from(extra))),
+            None => s.powf(-(self.k + f64::from(extra))),
         }
     }
 
-    /// h(u) = u^-k (u − d).
+    /// h(s) = s^-k (s − 1), s in units of d.
     #[inline]
-    pub(crate) fn h(&self, u: f64) -> f64 {
-        if u == 0.0 {
+    fn h_unit(&self, s: f64) -> f64 {
+        if s == 0.0 {
             return f64::NEG_INFINITY;
         }
-        self.pow_neg(u, 0) * (u - self.size)
+        self.pow_neg(s, 0) * (s - 1.0)
     }
 
-    /// h'(u) = u^(−k−1) ((1 − k) u + k d).
+    /// h at a distance `u` (world units): h(u / d).
     #[inline]
-    fn dh(&self, u: f64) -> f64 {
-        if u == 0.0 {
-            return f64::INFINITY;
-        }
-        self.pow_neg(u, 1) * ((1.0 - self.k) * u + self.k * self.size)
+    pub(crate) fn h(&self, u: f64) -> f64 {
+        self.h_unit(u / self.size)
     }
 
-    /// h(u) and h'(u), sharing one division for the small integer k where that keeps the
-    /// rounding error within a dozen u (a power of 1/u loses k·u; larger k take `pow_neg`).
+    /// h'(s) = s^(−k−1) ((1 − k) s + k), and the absolute part of its error bound (the module
+    /// docs' 2u·|1 − k|·s·s^(−k−1)).
     #[inline]
-    fn h_dh(&self, u: f64) -> (f64, f64) {
-        if u == 0.0 {
-            return (f64::NEG_INFINITY, f64::INFINITY);
+    fn dh_unit(&self, s: f64) -> (f64, f64) {
+        if s == 0.0 {
+            return (f64::INFINITY, 0.0);
         }
-        let r = 1.0 / u;
+        let p = self.pow_neg(s, 1);
+        self.dh_from(p, s)
+    }
+
+    /// h' from the power p = s^(−k−1), with its absolute error part.
+    #[inline]
+    fn dh_from(&self, p: f64, s: f64) -> (f64, f64) {
+        let one_minus_k = 1.0 - self.k;
+        let linear = one_minus_k.mul_add(s, self.k);
+        let abs = 2.0 * U * one_minus_k.abs() * s * p;
+        (p * linear, if abs.is_nan() { 0.0 } else { abs })
+    }
+
+    /// h(s) and h'(s) (with h''s absolute error part), sharing one division for small integer k.
+    #[inline]
+    fn h_dh(&self, s: f64) -> (f64, (f64, f64)) {
+        if s == 0.0 {
+            return (f64::NEG_INFINITY, (f64::INFINITY, 0.0));
+        }
+        let r = 1.0 / s;
         let (p, q) = match self.k_int {
             Some(1) => (r, r * r),
             Some(2) => {
@@ -180,41 +229,70 @@ impl PowerSum {
                 let r4 = (r * r) * (r * r);
                 (r4, r4 * r)
             }
-            _ => (self.pow_neg(u, 0), self.pow_neg(u, 1)),
+            _ => (self.pow_neg(s, 0), self.pow_neg(s, 1)),
         };
-        (
-            p * (u - self.size),
-            q * ((1.0 - self.k) * u + self.k * self.size),
-        )
+        (p * (s - 1.0), self.dh_from(q, s))
     }
 
-    /// The range of h over [lo, hi], widened for rounding.
+    /// The range of h over the distances [lo, hi] (world units), widened for rounding.
     #[inline]
     pub(crate) fn h_range(&self, lo: f64, hi: f64) -> (f64, f64) {
-        let (a, b) = (self.h(lo), self.h(hi));
+        let (lo, hi) = self.in_units(lo, hi);
+        self.h_range_unit(lo, hi)
+    }
+
+    /// The range of h over [lo, hi] (units of d), widened for rounding.
+    #[inline]
+    fn h_range_unit(&self, lo: f64, hi: f64) -> (f64, f64) {
+        let (a, b) = (self.h_unit(lo), self.h_unit(hi));
         let (min, mut max) = (a.min(b), a.max(b));
         if lo < self.peak && self.peak < hi {
             max = self.h_peak;
         }
-        (widen_down(min), widen_up(max))
+        (self.widen_down(min, 0.0), self.widen_up(max, 0.0))
     }
 
-    /// The ranges of h and h' over [lo, hi], widened for rounding.
+    /// [lo / d, hi / d], rounded outward.
+    #[inline]
+    fn in_units(&self, lo: f64, hi: f64) -> (f64, f64) {
+        let (lo, hi) = (lo / self.size, hi / self.size);
+        (
+            (lo - RATIO_ERR * lo).max(0.0),
+            hi + RATIO_ERR * hi + f64::from_bits(1),
+        )
+    }
+
+    /// The ranges of h and h' over [lo, hi] (units of d), widened for rounding.
     #[inline]
     fn h_dh_ranges(&self, lo: f64, hi: f64) -> ((f64, f64), (f64, f64)) {
-        let ((ha, da), (hb, db)) = (self.h_dh(lo), self.h_dh(hi));
+        let ((ha, (da, ea)), (hb, (db, eb))) = (self.h_dh(lo), self.h_dh(hi));
         let (h_min, mut h_max) = (ha.min(hb), ha.max(hb));
         if lo < self.peak && self.peak < hi {
             h_max = self.h_peak;
         }
+        let abs = ea.max(eb);
         let (mut d_min, d_max) = (da.min(db), da.max(db));
+        let mut abs_min = abs;
         if lo < self.trough && self.trough < hi {
             d_min = self.dh_trough;
+            abs_min = abs_min.max(self.dh_unit(self.trough).1);
         }
         (
-            (widen_down(h_min), widen_up(h_max)),
-            (widen_down(d_min), widen_up(d_max)),
+            (self.widen_down(h_min, 0.0), self.widen_up(h_max, 0.0)),
+            (self.widen_down(d_min, abs_min), self.widen_up(d_max, abs)),
         )
+    }
+
+    /// x widened down by the relative term error and an absolute error `abs`.
+    #[inline]
+    fn widen_down(&self, x: f64, abs: f64) -> f64 {
+        x - self.term_err * x.abs() - abs
+    }
+
+    /// x widened up likewise.
+    #[inline]
+    fn widen_up(&self, x: f64, abs: f64) -> f64 {
+        x + self.term_err * x.abs() + abs
     }
 
     /// x − p_i.
@@ -223,15 +301,16 @@ impl PowerSum {
         DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i])
     }
 
-    /// The distance from gravity point `i` to the point `x`, as [lo, hi].
+    /// The distance from gravity point `i` to the point `x`, as [lo, hi] in units of d.
     #[inline]
     fn point_distance(&self, i: usize, x: DVec3, x_mag: f64) -> (f64, f64) {
         let d = self.offset(i, x).length();
-        let err = DIST_ERR * (x_mag + self.magnitudes[i] + d) + f64::MIN_POSITIVE;
-        ((d - err).max(0.0), d + err)
+        let err = DIST_ERR * (x_mag + self.magnitudes[i] + d) + f64::from_bits(1);
+        self.in_units((d - err).max(0.0), d + err)
     }
 
-    /// The distance from gravity point `i` to the segment `t` of `ray`, and its slope range.
+    /// The distance from gravity point `i` to the segment `t` of `ray`, and its slope range, in
+    /// units of d.
     #[inline]
     fn distance(&self, i: usize, ray: &Ray, speed: f64, vv: f64, t: Interval) -> DistanceRange {
         let (a, b) = (t.lo(), t.hi());
@@ -243,7 +322,7 @@ impl PowerSum {
         let scale = o.abs().element_sum()
             + self.magnitudes[i]
             + (a.abs() + b.abs()) * v.abs().element_sum();
-        let err = DIST_ERR * (scale + da + db) + f64::MIN_POSITIVE;
+        let err = DIST_ERR * (scale + da + db) + f64::from_bits(1);
         let wv = w.dot(v);
         let vertex = -wv / vv;
         let slack = 1e-9 * (vertex.abs() + a.abs() + b.abs());
@@ -270,11 +349,20 @@ impl PowerSum {
         };
         let (slope_lo, _) = slope(a, da);
         let (_, slope_hi) = slope(b, db);
+        let (lo, hi) = self.in_units(lo, hi);
+        let per_d = |x: f64, up: bool| {
+            let y = x / self.size;
+            if up {
+                y + RATIO_ERR * y.abs()
+            } else {
+                y - RATIO_ERR * y.abs()
+            }
+        };
         DistanceRange {
             lo,
             hi,
-            slope_lo,
-            slope_hi,
+            slope_lo: per_d(slope_lo, false),
+            slope_hi: per_d(slope_hi, true),
         }
     }
 
@@ -328,7 +416,7 @@ impl PowerSum {
         for i in 0..self.weights.len() {
             let phi = self.weights[i];
             let (dl, dh) = self.point_distance(i, x, x_mag);
-            let (hl, hh) = self.h_range(dl, dh);
+            let (hl, hh) = self.h_range_unit(dl, dh);
             let (tl, th) = scaled(phi, (hl, hh));
             lo += tl;
             hi += th;
@@ -345,9 +433,9 @@ impl PowerSum {
             let phi = self.weights[i];
             let r = self.offset(i, x);
             let u = r.length();
-            let (h, dh) = self.h_dh(u);
+            let (h, (dh, _)) = self.h_dh(u / self.size);
             g += phi * h;
-            dg += phi * dh * (r.dot(ray.dir) / u);
+            dg += phi * dh * (r.dot(ray.dir) / u / self.size);
         }
         (g, dg)
     }
@@ -362,15 +450,15 @@ impl PowerSum {
         g
     }
 
-    /// ∇G at `x`: Σ φ_i h'(d_i) (x − p_i) / d_i. Components that are not finite (only at a
+    /// ∇G at `x`: Σ φ_i h'(s_i) (x − p_i) / (d_i d). Components that are not finite (only at a
     /// gravity point) are 0, as in [`crate::field::formula_gradient`].
     pub fn gradient(&self, x: DVec3) -> DVec3 {
         let mut grad = DVec3::ZERO;
         for i in 0..self.weights.len() {
             let r = self.offset(i, x);
             let u = r.length();
-            let (_, dh) = self.h_dh(u);
-            grad += r * (self.weights[i] * dh / u);
+            let (_, (dh, _)) = self.h_dh(u / self.size);
+            grad += r * (self.weights[i] * dh / u / self.size);
         }
         DVec3::select(grad.is_finite_mask(), grad, DVec3::ZERO)
     }
@@ -392,7 +480,8 @@ fn product_range((a, b): (f64, f64), (c, d): (f64, f64)) -> (f64, f64) {
     let (p1, p2, p3, p4) = (p(a, c), p(a, d), p(b, c), p(b, d));
     let lo = p1.min(p2).min(p3.min(p4));
     let hi = p1.max(p2).max(p3.max(p4));
-    (widen_down(lo), widen_up(hi))
+    // One rounding each: 2u relative is twice its bound.
+    (lo - 2.0 * U * lo.abs(), hi + 2.0 * U * hi.abs())
 }
 
 /// The range φ·[lo, hi] (φ ≠ 0); its one rounding is within the terms' widening.
@@ -408,12 +497,4 @@ fn scaled(phi: f64, (lo, hi): (f64, f64)) -> (f64, f64) {
 fn finite_mag(a: f64, b: f64) -> f64 {
     let m = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
     m(a).max(m(b))
-}
-
-fn widen_down(x: f64) -> f64 {
-    x - TERM_ERR * x.abs()
-}
-
-fn widen_up(x: f64) -> f64 {
-    x + TERM_ERR * x.abs()
 }

@@ -47,9 +47,14 @@ impl SoftAtom {
     }
 }
 
-/// Wyvill's C(q) on q ∈ [0, 1], as (9 − 22q + 17q² − 4q³) / 9 so that every constant is exact.
+/// Wyvill's C(q) on q ∈ [0, 1] in factored form, (1 − q)² (9 − 4q) / 9: the same cubic as
+/// (9 − 22q + 17q² − 4q³) / 9, whose monomial form cancels to its double root at q = 1
+/// (9 − 22 + 17 − 4 = 0), so that near the edge of an atom's influence it is all rounding error
+/// and its interval extension holds 0 on either side. Here 1 − q is exact for q ∈ [½, 1]
+/// (Sterbenz), 9 − 4q ∈ [5, 9] cannot cancel, and every constant is exact: a few ulps of
+/// relative error everywhere, C ≥ 0 always, and the interval form has no dependency problem.
 fn falloff<T: Real>(q: T) -> T {
-    (((q * -4.0 + 17.0) * q - 22.0) * q + 9.0) / 9.0
+    (T::cst(1.0) - q).sqr() * (T::cst(9.0) - q * 4.0) / 9.0
 }
 
 impl Atom for SoftAtom {
@@ -140,7 +145,13 @@ mod tests {
     #[test]
     fn falloff_meets_zero_smoothly() {
         assert_eq!(falloff(0.0), 1.0);
-        assert!(falloff(1.0f64).abs() < 1e-15);
+        assert_eq!(falloff(1.0f64), 0.0);
+        // The factored form against the monomial one, in exact rational arithmetic terms: at
+        // q = 1 − 2⁻²⁰ the value is 2⁻⁴⁰ (9 − 4q)/9, which the monomial form loses entirely.
+        let q = 1.0 - 2f64.powi(-20);
+        let exact = 2f64.powi(-40) * (9.0 - 4.0 * q) / 9.0;
+        assert!((falloff(q) - exact).abs() <= 4.0 * f64::EPSILON * exact);
+        assert!(falloff(Interval::point(q)).lo() > 0.0);
         let d = falloff(gse_interval::Dual::var(1.0f64)).d;
         assert!(d.abs() < 1e-15);
     }

@@ -82,8 +82,8 @@ fn check(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestC
     Ok(())
 }
 
-/// G = Σ φ_i d_i^-k (d_i − d) at the exact parameter `s`, computed independently of
-/// `PowerSum` in `Dual<Interval>`.
+/// G = Σ φ_i s_i^-k (s_i − 1), s_i = d_i / d, at the exact parameter `s`, computed
+/// independently of `PowerSum` in `Dual<Interval>`.
 fn power_sum_at(
     m: &gse_core::GseModel,
     ray: &gse_core::Ray,
@@ -96,8 +96,9 @@ fn power_sum_at(
         .iter()
         .fold(Dual::constant(Interval::ZERO), |acc, p| {
             let c = p.position().to_array();
-            let d = ((x[0] - c[0]).sqr() + (x[1] - c[1]).sqr() + (x[2] - c[2]).sqr()).sqrt();
-            acc + d.powf(-k) * (d - m.size()) * p.weight()
+            let d =
+                ((x[0] - c[0]).sqr() + (x[1] - c[1]).sqr() + (x[2] - c[2]).sqr()).sqrt() / m.size();
+            acc + d.powf(-k) * (d - 1.0) * p.weight()
         })
 }
 

@@ -185,6 +185,9 @@ impl<T: Branching> Real for Dual<T> {
     fn cst(c: f64) -> Self {
         Dual::constant(T::cst(c))
     }
+    fn midpoint(self) -> f64 {
+        self.v.midpoint()
+    }
     fn pi() -> Self {
         Dual::constant(T::pi())
     }
@@ -198,6 +201,9 @@ impl<T: Branching> Real for Dual<T> {
     fn exp(self) -> Self {
         let e = self.v.exp();
         self.chain(e, e)
+    }
+    fn exp_m1(self) -> Self {
+        self.chain(self.v.exp_m1(), self.v.exp())
     }
     fn ln(self) -> Self {
         self.chain(self.v.ln(), self.v.powi(-1))

@@ -1,7 +1,7 @@
-//! Sound enclosures of exp, ln, sin and cos built on the platform's libm.
+//! Sound enclosures of exp, exp_m1, ln, sin and cos built on the platform's libm.
 //!
 //! libm is not correctly rounded, but the libraries Rust links on its tier-1 platforms (glibc,
-//! musl, Apple's, Microsoft's) keep exp, log, sin and cos within one ulp of the exact value. So
+//! musl, Apple's, Microsoft's) keep exp, expm1, log, sin and cos within one ulp of the exact value. So
 //! each bound is the libm result moved outward by [`LIBM_ULPS`] ulps, then clamped to the
 //! function's range (exp ≥ 0, |sin| ≤ 1), and exact where the value is known exactly
 //! (`exp(0) = 1`, `ln(1) = 0`, `exp(−∞) = 0`). A test measures libm against a double-double
@@ -39,6 +39,24 @@ fn exp_up(x: f64) -> f64 {
     }
 }
 
+/// eˣ − 1 has the sign of x and lies in (−1, ∞): the bounds keep both, so they stay monotone
+/// across 0 and a tiny x never gets a bound of the wrong sign.
+fn exp_m1_down(x: f64) -> f64 {
+    if x == 0.0 || x == f64::NEG_INFINITY {
+        return x.exp_m1();
+    }
+    let d = ulps_down(x.exp_m1(), LIBM_ULPS).max(-1.0);
+    if x > 0.0 { d.max(0.0) } else { d }
+}
+
+fn exp_m1_up(x: f64) -> f64 {
+    if x == 0.0 || x == f64::NEG_INFINITY {
+        return x.exp_m1();
+    }
+    let u = ulps_up(x.exp_m1(), LIBM_ULPS);
+    if x < 0.0 { u.min(0.0) } else { u }
+}
+
 /// ln(x) has the sign of x − 1; the bounds keep that sign so that they stay monotone at x = 1.
 fn ln_down(x: f64) -> f64 {
     let d = ulps_down(x.ln(), LIBM_ULPS);
@@ -64,6 +82,16 @@ impl Interval {
             return self;
         }
         Interval::raw(exp_down(self.lo), exp_up(self.hi))
+    }
+
+    /// `{eˣ − 1}`, sound (libm's `exp_m1` widened by [`LIBM_ULPS`]), and without the
+    /// cancellation of `exp(x) − 1`: near 0 its bounds are relative to x itself, so the sign of
+    /// the result is always the sign of x. `exp_m1(−∞) = −1`.
+    pub fn exp_m1(self) -> Interval {
+        if self.is_empty() {
+            return self;
+        }
+        Interval::raw(exp_m1_down(self.lo), exp_m1_up(self.hi))
     }
 
     /// `{ln x : x > 0}`, sound; the part at or below zero is outside the domain and ignored, so

@@ -37,6 +37,8 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// `eˣ`.
     fn exp(self) -> Self;
+    /// `eˣ − 1`, without cancellation near 0.
+    fn exp_m1(self) -> Self;
     /// `ln x`.
     fn ln(self) -> Self;
     /// `sin x`.
@@ -53,6 +55,10 @@ pub trait Real:
     fn max(self, y: Self) -> Self;
     /// `xᵏ` for a real `k`, defined for `x ≥ 0` (`0ᵏ = 0` for `k > 0`).
     fn powf(self, k: f64) -> Self;
+    /// A representative f64 of the value: the number itself, an interval's midpoint, a dual's
+    /// value. Only for *choosing* between exact rearrangements of a formula (which term to
+    /// write without cancellation); never part of a bound.
+    fn midpoint(self) -> f64;
 }
 
 impl Real for f64 {
@@ -70,6 +76,9 @@ impl Real for f64 {
     }
     fn exp(self) -> f64 {
         f64::exp(self)
+    }
+    fn exp_m1(self) -> f64 {
+        f64::exp_m1(self)
     }
     fn ln(self) -> f64 {
         f64::ln(self)
@@ -95,6 +104,9 @@ impl Real for f64 {
     fn powf(self, k: f64) -> f64 {
         f64::powf(self, k)
     }
+    fn midpoint(self) -> f64 {
+        self
+    }
 }
 
 impl Real for Interval {
@@ -112,6 +124,9 @@ impl Real for Interval {
     }
     fn exp(self) -> Interval {
         Interval::exp(self)
+    }
+    fn exp_m1(self) -> Interval {
+        Interval::exp_m1(self)
     }
     fn ln(self) -> Interval {
         Interval::ln(self)
@@ -136,5 +151,8 @@ impl Real for Interval {
     }
     fn powf(self, k: f64) -> Interval {
         Interval::powf(self, k)
+    }
+    fn midpoint(self) -> f64 {
+        self.mid()
     }
 }

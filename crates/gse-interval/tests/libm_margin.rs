@@ -1,5 +1,5 @@
 //! Measures this platform's libm against a double-double reference and checks that its error
-//! stays below `LIBM_ULPS`, the outward widening the sound exp, ln, sin and cos rely on.
+//! stays below `LIBM_ULPS`, the outward widening the sound exp, exp_m1, ln, sin and cos rely on.
 //!
 //! The reference evaluates Taylor series in double-double arithmetic (about 106 bits), far more
 //! than enough to judge an error of a fraction of an f64 ulp.
@@ -74,6 +74,10 @@ fn ref_exp(x: f64) -> Dd {
     series(Dd::from(x), Dd::from(1.0), 0, 1, false)
 }
 
+fn ref_exp_m1(x: f64) -> Dd {
+    series(Dd::from(x), Dd::from(x), 1, 1, false)
+}
+
 fn ref_sin(x: f64) -> Dd {
     series(Dd::from(x), Dd::from(x), 1, 2, true)
 }
@@ -124,8 +128,11 @@ fn worst(f: fn(f64) -> f64, reference: fn(f64) -> Dd, lo: f64, hi: f64) -> (f64,
 fn libm_stays_within_the_widening_margin() {
     let margin = f64::from(LIBM_ULPS);
     type Case = (&'static str, fn(f64) -> f64, fn(f64) -> Dd, f64, f64);
-    let cases: [Case; 4] = [
+    let cases: [Case; 6] = [
         ("exp", f64::exp, ref_exp, -8.0, 8.0),
+        ("exp_m1", f64::exp_m1, ref_exp_m1, -8.0, 8.0),
+        // Where exp_m1 earns its keep: tiny arguments, whose result must stay relative to x.
+        ("exp_m1 near 0", f64::exp_m1, ref_exp_m1, -1e-6, 1e-6),
         ("ln", f64::ln, ref_ln, 0.01, 50.0),
         ("sin", f64::sin, ref_sin, -3.0, 3.0),
         ("cos", f64::cos, ref_cos, -3.0, 3.0),

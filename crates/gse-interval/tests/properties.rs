@@ -122,6 +122,7 @@ unary!(abs, |p| p.abs(), |x| x.abs());
 unary!(sqr, |p| p * p, |x| x.sqr());
 unary!(sqrt, |p| p.sqrt(), |x| x.sqrt());
 unary!(exp, |p| p.exp(), |x| x.exp());
+unary!(exp_m1, |p| p.exp_m1(), |x| x.exp_m1());
 unary!(ln, |p| if p == 0.0 { f64::NAN } else { p.ln() }, |x| x.ln());
 unary!(sin, |p| p.sin(), |x| x.sin());
 unary!(cos, |p| p.cos(), |x| x.cos());

@@ -8,6 +8,9 @@
 //! root and is reported at its midpoint as an *uncertified* hit: that is what keeps grazing rays
 //! and thin features from leaving holes.
 //!
+//! Segments are halved, or split at the geometric mean of their ends when they span many
+//! orders of magnitude (see [`split`]).
+//!
 //! An empty enclosure (F undefined on the segment: only exactly at a gravity point) decides
 //! nothing, at a segment's ends as over the segment: the segment is split like an undecided one.
 
@@ -109,7 +112,7 @@ impl IntervalSolver {
                     certified: false,
                 });
             }
-            let (near, far) = t.bisect();
+            let (near, far) = split(t, isolation.at(0.0));
             stack[len] = (far, depth + 1);
             stack[len + 1] = (near, depth + 1);
             len += 2;
@@ -167,6 +170,31 @@ impl IntervalSolver {
             _ => Ends::None,
         }
     }
+}
+
+/// A segment whose end is more than this many times its start is split geometrically: 2⁴⁰,
+/// so that ordinary segments (a shadow ray's [0, 1] at a tolerance of 10⁻⁸) are halved as
+/// always, and only spans no halving could cover in MAX_DEPTH levels are not.
+const SPAN: f64 = 1_099_511_627_776.0;
+
+/// Halves a segment, nearer half first. A segment that spans many orders of magnitude (a
+/// blob's reach can be 10³⁰ times its radius, and the surface sits near the start) is split at
+/// the geometric mean of its ends instead, so that each split halves the *exponent* range and
+/// MAX_DEPTH splits reach any f64 scale: halving [0, 10¹⁵⁰] would need 500 levels to get to 1.
+/// `floor` (> 0) stands in for a start at or below zero.
+fn split(t: Interval, floor: f64) -> (Interval, Interval) {
+    let (a, b) = (t.lo(), t.hi());
+    let start = a.max(floor);
+    if a >= 0.0 && b.is_finite() && b > SPAN * start {
+        let m = start.sqrt() * b.sqrt();
+        if m > a && m < b {
+            return (
+                Interval::new(a, m).unwrap_or(t),
+                Interval::new(m, b).unwrap_or(t),
+            );
+        }
+    }
+    t.bisect()
 }
 
 impl Solver for IntervalSolver {
