@@ -7,7 +7,7 @@
 
 use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula, smallest_radius};
 use crate::bounds::Bounds;
-use crate::error::{ModelError, count, finite_vec, negative, positive};
+use crate::error::{MAX_LENGTH, ModelError, count, finite_vec, length, negative, positive};
 use crate::field::{Enclosure, Field, Formula};
 use crate::ray::Ray;
 use glam::DVec3;
@@ -31,11 +31,27 @@ pub struct BlinnAtom {
 
 impl BlinnAtom {
     /// An atom at a finite `centre` with `radius > 0` and `blobbiness < 0`.
+    /// The reach of a blobbiness near 0 grows like R √(ln(10⁴ n) / |B|): a blobbiness whose
+    /// reach could pass [`MAX_LENGTH`] (for the most atoms a molecule may have) is refused.
     pub fn new(centre: DVec3, radius: f64, blobbiness: f64) -> Result<BlinnAtom, ModelError> {
+        let radius = length("radius", radius)?;
+        let blobbiness = negative("blobbiness", blobbiness)?;
+        let worst_share = TAIL_FRACTION / crate::MAX_POINTS as f64;
+        let reach = radius * cutoff_factor_sq(blobbiness, worst_share).sqrt();
+        if !(reach <= MAX_LENGTH) {
+            return Err(ModelError::new(
+                "blobbiness",
+                format!(
+                    "{} is too close to 0: the atom's term would fall to its cut-off only \
+                     {reach:e} away, beyond the {MAX_LENGTH:e} GSE computes in",
+                    crate::error::num(blobbiness)
+                ),
+            ));
+        }
         Ok(BlinnAtom {
             centre: finite_vec("centre", centre.to_array())?,
-            radius: positive("radius", radius)?,
-            blobbiness: negative("blobbiness", blobbiness)?,
+            radius,
+            blobbiness,
             threshold: 0.0,
             cutoff_sq: f64::INFINITY,
             tail_value: 0.0,
@@ -67,7 +83,7 @@ impl BlinnAtom {
     /// is decreasing beyond it (c² ≥ 1 / (2|B|)), then encloses the tail there.
     fn with_cutoff(mut self, threshold: f64, share: f64) -> BlinnAtom {
         let b = self.blobbiness;
-        let c2 = (1.0 + share.ln() / b).max(1.0 / (2.0 * -b)).max(1.0) * (1.0 + 1e-9);
+        let c2 = cutoff_factor_sq(b, share);
         let c2i = Interval::point(c2);
         let t = Interval::point(threshold);
         let tail = t * ((c2i - 1.0) * b).exp();
@@ -113,6 +129,11 @@ impl Atom for BlinnAtom {
             Interval::new(-s, s).unwrap_or(Interval::ENTIRE),
         )
     }
+}
+
+/// c² for blobbiness `b` and tail share `share` (see [`BlinnAtom::with_cutoff`]).
+fn cutoff_factor_sq(b: f64, share: f64) -> f64 {
+    (1.0 + share.ln() / b).max(1.0 / (2.0 * -b)).max(1.0) * (1.0 + 1e-9)
 }
 
 /// A Blinn molecule: atoms and a threshold T > 0.

@@ -37,8 +37,43 @@ pub fn finite(field: &'static str, x: f64) -> Result<f64, ModelError> {
     } else {
         Err(ModelError::new(
             field,
-            format!("{x} is not a finite number"),
+            format!("{} is not a finite number", num(x)),
         ))
+    }
+}
+
+/// The largest coordinate or length a scene may hold, and the smallest positive length. Inside
+/// this envelope every square, cross product and ratio the engine forms stays far from f64's
+/// overflow and underflow (10³⁰⁸, 10⁻³⁰⁸), which is what lets a model render the same picture
+/// at every scale; beyond it a value is refused rather than computed wrongly.
+pub const MAX_LENGTH: f64 = 1e30;
+/// See [`MAX_LENGTH`].
+pub const MIN_LENGTH: f64 = 1e-30;
+
+/// `x` if it is a length in [[`MIN_LENGTH`], [`MAX_LENGTH`]].
+pub fn length(field: &'static str, x: f64) -> Result<f64, ModelError> {
+    let x = positive(field, x)?;
+    if (MIN_LENGTH..=MAX_LENGTH).contains(&x) {
+        Ok(x)
+    } else {
+        Err(ModelError::new(
+            field,
+            format!(
+                "{} is outside [{MIN_LENGTH:e}, {MAX_LENGTH:e}], the range of lengths GSE \
+                 computes in",
+                num(x)
+            ),
+        ))
+    }
+}
+
+/// A number as a message shows it: plain where that is short, in exponent form where it is
+/// huge or tiny (1e300 would otherwise print as 301 digits).
+pub fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -48,7 +83,7 @@ pub fn positive(field: &'static str, x: f64) -> Result<f64, ModelError> {
     if x > 0.0 {
         Ok(x)
     } else {
-        Err(ModelError::new(field, format!("{x} must be > 0")))
+        Err(ModelError::new(field, format!("{} must be > 0", num(x))))
     }
 }
 
@@ -58,7 +93,7 @@ pub fn negative(field: &'static str, x: f64) -> Result<f64, ModelError> {
     if x < 0.0 {
         Ok(x)
     } else {
-        Err(ModelError::new(field, format!("{x} must be < 0")))
+        Err(ModelError::new(field, format!("{} must be < 0", num(x))))
     }
 }
 
@@ -70,21 +105,29 @@ pub fn within(field: &'static str, x: f64, lo: f64, hi: f64) -> Result<f64, Mode
     } else {
         Err(ModelError::new(
             field,
-            format!("{x} is outside [{lo}, {hi}]"),
+            format!("{} is outside [{lo}, {hi}]", num(x)),
         ))
     }
 }
 
-/// A vector whose three coordinates are finite.
+/// A vector whose three coordinates are finite and within ±[`MAX_LENGTH`].
 pub fn finite_vec(field: &'static str, v: [f64; 3]) -> Result<glam::DVec3, ModelError> {
-    if v.iter().all(|c| c.is_finite()) {
-        Ok(glam::DVec3::from_array(v))
-    } else {
-        Err(ModelError::new(
+    if !v.iter().all(|c| c.is_finite()) {
+        return Err(ModelError::new(
             field,
             format!("{v:?} has a coordinate that is not a finite number"),
-        ))
+        ));
     }
+    if v.iter().any(|c| c.abs() > MAX_LENGTH) {
+        return Err(ModelError::new(
+            field,
+            format!(
+                "{v:?} has a coordinate beyond ±{MAX_LENGTH:e}, the range of lengths GSE \
+                 computes in"
+            ),
+        ));
+    }
+    Ok(glam::DVec3::from_array(v))
 }
 
 /// Checks that a field holds 1 to [`crate::MAX_POINTS`] items: `empty` is the message for none,

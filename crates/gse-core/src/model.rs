@@ -2,7 +2,7 @@
 //! (SPEC §1). Every type here is valid by construction: constructors check their inputs and
 //! there is no other way to build one, so nothing downstream re-checks.
 
-use crate::error::{ModelError, count, finite, finite_vec, negative, positive, within};
+use crate::error::{ModelError, count, finite, finite_vec, length, negative, positive, within};
 use crate::power_sum::PowerSum;
 use glam::DVec3;
 
@@ -94,6 +94,10 @@ impl ShapeFamily {
     }
 }
 
+/// The largest exponent k of `inverse-power`: up to it the engine is tested to render the same
+/// picture at every scale in 2^-40 … 2^40.
+pub const MAX_K: f64 = 64.0;
+
 /// A shape function: a family and its (checked) parameter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeFn {
@@ -112,7 +116,20 @@ impl ShapeFn {
     pub fn new(family: ShapeFamily, param: f64) -> Result<ShapeFn, ModelError> {
         let param = match family {
             ShapeFamily::Constant => 0.0,
-            ShapeFamily::InversePower => positive("k", param)?,
+            ShapeFamily::InversePower => {
+                let k = positive("k", param)?;
+                if k > MAX_K {
+                    return Err(ModelError::new(
+                        "k",
+                        format!(
+                            "{} is above {MAX_K}: d_i^-k of a larger k leaves f64's range a \
+                             short way from a gravity point",
+                            crate::error::num(k)
+                        ),
+                    ));
+                }
+                k
+            }
             ShapeFamily::Exponential => negative("A", param)?,
             ShapeFamily::Gaussian => positive("s", param)?,
         };
@@ -161,7 +178,7 @@ impl Ripple {
     pub fn new(amplitude: f64, wavelength: f64, phase: f64) -> Result<Ripple, ModelError> {
         Ok(Ripple {
             amplitude: finite("amplitude", amplitude)?,
-            wavelength: positive("wavelength", wavelength)?,
+            wavelength: length("wavelength", wavelength)?,
             phase: finite("phase", phase)?,
         })
     }
@@ -222,7 +239,7 @@ impl GseModel {
             "is empty: a model needs at least one",
             "gravity points",
         )?;
-        let size = positive("size", size)?;
+        let size = length("size", size)?;
         if bump == BumpFn::None && points.iter().all(|p| p.weight == 0.0) {
             return Err(ModelError::new(
                 "weight",

@@ -7,7 +7,7 @@
 
 use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula, smallest_radius};
 use crate::bounds::Bounds;
-use crate::error::{ModelError, count, finite, finite_vec, positive};
+use crate::error::{ModelError, count, finite, finite_vec, length, positive};
 use crate::field::{Enclosure, Field, Formula};
 use crate::ray::Ray;
 use glam::DVec3;
@@ -26,7 +26,7 @@ impl SoftAtom {
     pub fn new(centre: DVec3, radius: f64, strength: f64) -> Result<SoftAtom, ModelError> {
         Ok(SoftAtom {
             centre: finite_vec("centre", centre.to_array())?,
-            radius: positive("radius", radius)?,
+            radius: length("radius", radius)?,
             strength: finite("strength", strength)?,
         })
     }

@@ -1,6 +1,11 @@
 //! Scene files: a camera, an image, lights, materials and objects, in TOML.
 //!
+//! The full reference, every key with its type, unit, default, range and error, is
+//! `docs/scene-format.md`; a test holds it to the keys this parser accepts.
+//!
 //! ```toml
+//! format = 1                   # optional; files without it are format 1
+//!
 //! [camera]
 //! position = [0.0, 0.0, 4.0]
 //! look_at = [0.0, 0.0, 0.0]
@@ -60,6 +65,10 @@ use crate::error::{ModelError, finite, finite_vec, within};
 use crate::object::AnyField;
 use glam::DVec3;
 use std::path::{Path, PathBuf};
+
+/// The scene-file format version this crate reads and writes (the `format` key). Files
+/// without the key are read as this version; a newer version is refused with a message.
+pub const FORMAT: i64 = 1;
 
 /// The largest image side, and the most pixels an image may have: limits that protect the
 /// machine's memory (an RGBA f32 framebuffer of 64 Mpixel is 1 GiB).

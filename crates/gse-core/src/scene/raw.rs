@@ -16,6 +16,9 @@ pub type SNum = Spanned<f64>;
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawScene {
+    /// The format version; files without it are version 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<Spanned<i64>>,
     pub camera: Spanned<RawCamera>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub image: Option<RawImage>,

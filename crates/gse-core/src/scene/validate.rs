@@ -61,6 +61,20 @@ pub fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
     let raw: RawScene = toml::from_str(text)
         .map_err(|e| SceneError::at(file, text, e.span(), e.message().trim_end().to_string()))?;
 
+    if let Some(f) = &raw.format {
+        let v = *f.get_ref();
+        if v != super::FORMAT {
+            let why = if v > super::FORMAT {
+                format!(
+                    "format {v} is newer than this gse reads (format {}): update gse to read it",
+                    super::FORMAT
+                )
+            } else {
+                format!("format {v} is not a format version (this gse reads format {})", super::FORMAT)
+            };
+            return Err(cx.err(f.span(), why));
+        }
+    }
     let camera = camera(&cx, &raw.camera)?;
     let image = match &raw.image {
         None => ImageSettings::DEFAULT,

@@ -58,6 +58,7 @@ pub fn to_toml(scene: &Scene) -> Result<String, String> {
         })
         .collect();
     let mut raw = RawScene {
+        format: Some(s(super::FORMAT)),
         camera: s(camera),
         image: Some(image),
         lights,
