@@ -1,4 +1,8 @@
-//! Helpers shared by the workspace-level tests: the bundled scenes and small renders of them.
+//! Helpers shared by the workspace-level tests: the bundled scenes and small renders of them,
+//! and the independent high-precision truth ([`truth`]).
+
+#[path = "truth.rs"]
+pub mod truth;
 
 use gse_core::scene::Scene;
 use gse_render::{Framebuffer, RenderOptions, Renderer, SolverKind};

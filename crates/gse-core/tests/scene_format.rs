@@ -141,12 +141,16 @@ fn the_format_version_is_read_as_documented() {
     let p = Path::new("v.toml");
     assert!(Scene::parse(&with(""), p).is_ok(), "no key: format 1");
     assert!(Scene::parse(&with("format = 1"), p).is_ok());
-    let newer = Scene::parse(&with("format = 2"), p).unwrap_err().to_string();
+    let newer = Scene::parse(&with("format = 2"), p)
+        .unwrap_err()
+        .to_string();
     assert!(
         newer.starts_with("v.toml:1:10:") && newer.contains("format 2 is newer"),
         "{newer}"
     );
-    let bad = Scene::parse(&with("format = 0"), p).unwrap_err().to_string();
+    let bad = Scene::parse(&with("format = 0"), p)
+        .unwrap_err()
+        .to_string();
     assert!(bad.contains("format 0 is not a format version"), "{bad}");
     // What the writer writes says its version.
     let scene = Scene::parse(&with(""), p).unwrap();

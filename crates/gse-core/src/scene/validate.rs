@@ -70,7 +70,10 @@ pub fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
                     super::FORMAT
                 )
             } else {
-                format!("format {v} is not a format version (this gse reads format {})", super::FORMAT)
+                format!(
+                    "format {v} is not a format version (this gse reads format {})",
+                    super::FORMAT
+                )
             };
             return Err(cx.err(f.span(), why));
         }

@@ -1,0 +1,269 @@
+//! Adversarial scenes, each class of failure an outside review found (issue 9), judged against
+//! an independent truth: the analytic sphere in 128-bit interval arithmetic, or the
+//! high-precision bisection of [`gse_tests::truth`], never the engine's own reference solver.
+
+use glam::DVec3;
+use gse_core::scene::Scene;
+use gse_render::{Camera, Counters, Query, RenderOptions, SolverKind, world::World};
+use gse_tests::truth::{Hp, Verdict, delta, judge};
+use std::path::Path;
+
+fn scene(text: &str) -> Scene {
+    Scene::parse(text, Path::new("adversarial.toml")).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+fn report(name: &str, v: &Verdict) {
+    println!(
+        "{name:<40} {:>5} px {:>5} hits {:>4} uncertified {:>3} holes {:>3} false {:>4} undecided",
+        v.pixels,
+        v.hits,
+        v.uncertified,
+        v.holes.len(),
+        v.false_hits.len(),
+        v.undecided
+    );
+}
+
+/// A unit sphere (one gravity point, d = 1) seen from `distance` away with a field of view that
+/// makes it fill about 60 % of the image height.
+fn far_sphere(distance: f64) -> Scene {
+    let fov = 2.0 * (1.6 / distance).atan().to_degrees();
+    scene(&format!(
+        "[camera]\nposition = [0.3, 0.2, {distance:e}]\nlook_at = [0.0, 0.0, 0.0]\nfov = {fov:e}\n\
+         [[gse]]\nsize = 1.0\npoints = [ {{ position = [0.0, 0.0, 0.0], weight = 1.0 }} ]\n"
+    ))
+}
+
+/// The analytic answer for the unit sphere at the origin along `ray`, in 128-bit intervals:
+/// `Some(Some(t))` a certain hit nearest at t, `Some(None)` a certain miss, `None` too close to
+/// tangent to say.
+fn analytic_sphere(ray: &gse_core::Ray) -> Option<Option<Hp>> {
+    let w: Vec<Hp> = ray
+        .origin
+        .to_array()
+        .iter()
+        .map(|&x| Hp::point(x))
+        .collect();
+    let v: Vec<Hp> = ray.dir.to_array().iter().map(|&x| Hp::point(x)).collect();
+    let dot = |a: &[Hp], b: &[Hp]| a[0].mul(&b[0]).add(&a[1].mul(&b[1])).add(&a[2].mul(&b[2]));
+    let vv = dot(&v, &v);
+    let wv = dot(&w, &v);
+    let cx = [
+        w[1].mul(&v[2]).sub(&w[2].mul(&v[1])),
+        w[2].mul(&v[0]).sub(&w[0].mul(&v[2])),
+        w[0].mul(&v[1]).sub(&w[1].mul(&v[0])),
+    ];
+    let cross = dot(&cx, &cx);
+    // disc = |v|² r² − |w × v|², r = 1.
+    let disc = vv.sub(&cross);
+    match disc.sign() {
+        1 => Some(Some(wv.neg().sub(&disc.sqrt()).div_pos(&vv))),
+        -1 => Some(None),
+        _ => None,
+    }
+}
+
+#[test]
+fn far_cameras_see_the_whole_sphere() {
+    let (w, h) = (48, 48);
+    let mut failures = Vec::new();
+    for exp in [2, 4, 5, 6, 8, 10, 12] {
+        let distance = 10f64.powi(exp);
+        let scene = far_sphere(distance);
+        let world = World::new(&scene);
+        let solver = SolverKind::Interval.build(world.scale(), RenderOptions::DEFAULT_WORK_CAP);
+        let camera = Camera::new(&scene.camera, w, h);
+        let (mut holes, mut false_hits, mut ambiguous, mut hits, mut uncertified) = (0, 0, 0, 0, 0);
+        for j in 0..h {
+            for i in 0..w {
+                let ray = camera.pixel_ray(i, j);
+                let whole = gse_interval::Interval::new(0.0, f64::INFINITY).unwrap();
+                let mut c = Counters::default();
+                let hit = world.trace(
+                    solver.as_ref(),
+                    &ray,
+                    whole,
+                    Query::First,
+                    &mut c,
+                    &mut Vec::new(),
+                );
+                hits += usize::from(hit.is_some());
+                uncertified += usize::from(hit.is_some_and(|h| !h.certified));
+                match (analytic_sphere(&ray), hit) {
+                    (None, _) => ambiguous += 1,
+                    (Some(Some(_)), None) => holes += 1,
+                    (Some(None), Some(h)) => {
+                        // A miss that the solver calls a hit must at least be an uncertified
+                        // tangent within δ of the sphere.
+                        let x = ray.at(h.t);
+                        if h.certified || x.length() - 1.0 > delta(&ray, 1.0, h.t) {
+                            false_hits += 1;
+                        }
+                    }
+                    (Some(Some(t)), Some(h)) => {
+                        let d = delta(&ray, 1.0, h.t);
+                        let lo = t.sub(&Hp::point(d));
+                        let hi = t.add(&Hp::point(d));
+                        let at = Hp::point(h.t);
+                        if at.sub(&lo).sign() < 0 || hi.sub(&at).sign() < 0 {
+                            false_hits += 1;
+                        }
+                    }
+                    (Some(None), None) => {}
+                }
+            }
+        }
+        println!(
+            "camera at 1e{exp:<3} {hits:>5} hits {uncertified:>3} uncertified {holes:>4} holes \
+             {false_hits:>4} false {ambiguous:>4} too close to tangent to judge"
+        );
+        assert!(hits > w as usize * h as usize / 5, "the sphere is in view");
+        assert!(
+            ambiguous * 50 < hits,
+            "the analytic judge decides almost every pixel"
+        );
+        if holes + false_hits > 0 {
+            failures.push(format!("1e{exp}: {holes} holes, {false_hits} false hits"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Three gravity points (and a fourth of negative weight when `negative`) scaled by `scale`,
+/// with the camera scaled alike: power-of-two scales give exactly scaled rays.
+fn three_points(scale: f64, k: u32, negative: bool) -> Scene {
+    let p = |x: f64, y: f64, z: f64, w: f64| {
+        format!(
+            "{{ position = [{:e}, {:e}, {:e}], weight = {w} }}",
+            x * scale,
+            y * scale,
+            z * scale
+        )
+    };
+    let mut pts = vec![
+        p(-0.4, 0.0, 0.0, 1.0),
+        p(0.4, 0.0, 0.0, 0.7),
+        p(0.0, 0.45, 0.1, 0.5),
+    ];
+    if negative {
+        pts.push(p(0.05, -0.1, 0.4, -0.3));
+    }
+    scene(&format!(
+        "[camera]\nposition = [{:e}, {:e}, {:e}]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40\n\
+         [[gse]]\nsize = {:e}\nk = {k}\npoints = [ {} ]\n",
+        0.3 * scale,
+        0.4 * scale,
+        3.0 * scale,
+        0.5 * scale,
+        pts.join(", ")
+    ))
+}
+
+fn mask(scene: &Scene, width: u32) -> Vec<bool> {
+    let options = gse_tests::small(scene, width, SolverKind::Interval, false);
+    gse_tests::render(scene, options).hit_mask()
+}
+
+#[test]
+fn every_power_of_two_scale_renders_the_same_mask() {
+    let mut failures = Vec::new();
+    for negative in [false, true] {
+        for k in [2, 5, 10, 20, 40, 60] {
+            let base = mask(&three_points(1.0, k, negative), 35);
+            let hits = base.iter().filter(|h| **h).count();
+            assert!(hits > 100, "k = {k}: the model is in view ({hits} hits)");
+            for m in [-40, -30, -20, -10, 10, 20, 30, 40] {
+                let scaled = mask(&three_points(2f64.powi(m), k, negative), 35);
+                let differ = scaled.iter().zip(&base).filter(|(a, b)| a != b).count();
+                if differ > 0 {
+                    failures.push(format!(
+                        "k = {k}, negative weight {negative}, scale 2^{m}: {differ} of {hits} \
+                         pixels differ"
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn the_extreme_scales_are_right_not_only_alike() {
+    for (m, k) in [(-40, 60), (40, 60), (40, 2), (-40, 2)] {
+        let s = 2f64.powi(m);
+        let scene = three_points(s, k, false);
+        let balls: Vec<(DVec3, f64)> = [(-0.4, 0.0, 0.0), (0.4, 0.0, 0.0), (0.0, 0.45, 0.1)]
+            .iter()
+            .map(|&(x, y, z)| (DVec3::new(x, y, z) * s, 0.5 * s))
+            .collect();
+        let v = judge(&scene, 24, 24, 0, &balls);
+        report(&format!("three points at 2^{m}, k = {k}"), &v);
+        assert!(v.hits > 50);
+        assert!(v.clean(), "{v:?}");
+    }
+}
+
+/// The three-point model (k = 2) and, in the same object, one more point `far` away.
+fn with_far_point(far: f64) -> Scene {
+    scene(&format!(
+        "[camera]\nposition = [0.3, 0.4, 3.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40\n\
+         [[gse]]\nsize = 0.5\npoints = [ {{ position = [-0.4, 0.0, 0.0], weight = 1.0 }}, \
+         {{ position = [0.4, 0.0, 0.0], weight = 0.7 }}, {{ position = [0.0, 0.45, 0.1], weight = 0.5 }}, \
+         {{ position = [{far:e}, 0.0, 0.0], weight = 1.0 }} ]\n"
+    ))
+}
+
+#[test]
+fn a_far_point_or_object_does_not_coarsen_the_tolerance() {
+    let near_balls = |far: f64| {
+        vec![
+            (DVec3::new(-0.4, 0.0, 0.0), 0.5),
+            (DVec3::new(0.4, 0.0, 0.0), 0.5),
+            (DVec3::new(0.0, 0.45, 0.1), 0.5),
+            (DVec3::new(far, 0.0, 0.0), 0.5),
+        ]
+    };
+    let v = judge(&with_far_point(1e8), 35, 35, 0, &near_balls(1e8));
+    report("three points + one 1e8 away", &v);
+    assert!(v.hits > 100 && v.clean(), "{v:?}");
+
+    // The same model beside a soft atom 3e7 away, off screen, in an object of its own.
+    let text = format!(
+        "{}\n[[soft]]\natoms = [ {{ centre = [3e7, 0.0, 0.0], radius = 1.0, strength = 1.0 }} ]\n",
+        "[camera]\nposition = [0.3, 0.4, 3.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40\n\
+         [[gse]]\nsize = 0.5\npoints = [ { position = [-0.4, 0.0, 0.0], weight = 1.0 }, \
+         { position = [0.4, 0.0, 0.0], weight = 0.7 }, { position = [0.0, 0.45, 0.1], weight = 0.5 } ]"
+    );
+    let v = judge(&scene(&text), 35, 35, 0, &near_balls(0.0)[..3]);
+    report("three points + a soft atom 3e7 away", &v);
+    assert!(v.hits > 100 && v.clean(), "{v:?}");
+}
+
+#[test]
+fn blinn_atoms_with_blobbiness_near_zero_are_spheres() {
+    for b in [-1e-16, -1e-8, -1e-3] {
+        let text = format!(
+            "[camera]\nposition = [0.0, 0.3, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n\
+             [[blinn]]\nthreshold = 1.0\natoms = [ {{ centre = [0.0, 0.0, 0.0], radius = 1.0, \
+             blobbiness = {b:e} }} ]\n"
+        );
+        // One atom: F = T − T e^{B(r²/R² − 1)} vanishes exactly at r = R.
+        let v = judge(&scene(&text), 32, 32, 0, &[(DVec3::ZERO, 1.5)]);
+        report(&format!("one Blinn atom, B = {b:e}"), &v);
+        assert!(
+            v.hits > 200 && v.hits < 1024,
+            "a sphere, not every pixel: {v:?}"
+        );
+        assert!(v.clean(), "{v:?}");
+    }
+    let refused = "[camera]\nposition = [0.0, 0.3, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n\
+        [[blinn]]\nthreshold = 1.0\natoms = [ { centre = [0.0, 0.0, 0.0], radius = 1.0, \
+        blobbiness = -1e-300 } ]\n";
+    let err = Scene::parse(refused, Path::new("b.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("b.toml:6:") && err.contains("blobbiness -1e-300 is too close to 0"),
+        "{err}"
+    );
+}
