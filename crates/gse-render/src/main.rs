@@ -79,6 +79,9 @@ enum Command {
     },
 }
 
+/// The most worker threads `--threads` may ask for.
+const MAX_THREADS: usize = 1024;
+
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
@@ -168,8 +171,10 @@ fn render(
     {
         return Err(format!("--march-step {step} must be a positive number"));
     }
-    if threads == Some(0) {
-        return Err("--threads must be at least 1".into());
+    if let Some(n) = threads
+        && !(1..=MAX_THREADS).contains(&n)
+    {
+        return Err(format!("--threads {n} must lie in 1..={MAX_THREADS}"));
     }
     let scene = Scene::load(path).map_err(|e| e.to_string())?;
     let mut options = RenderOptions::for_scene(&scene);

@@ -11,6 +11,27 @@ fn gse(args: &[&str]) -> Output {
         .expect("gse runs")
 }
 
+/// Runs gse, failing the test (and killing the process) if it takes longer than `limit`: how a
+/// hang shows up as a failure instead of a stuck CI run.
+fn gse_within(args: &[&str], limit: std::time::Duration) -> Output {
+    use std::time::Instant;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gse"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("gse runs");
+    let start = Instant::now();
+    while child.try_wait().expect("gse can be waited for").is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("gse {args:?} took longer than {limit:?}: a hang");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("gse's output")
+}
+
 fn scene(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenes")
@@ -56,6 +77,8 @@ fn render_writes_png_and_exr_and_prints_stats() {
         "rays/s",
         "refinement steps",
         "hits",
+        "uncertified hits  0",
+        "capped searches   0",
     ] {
         assert!(stdout.contains(key), "missing {key:?} in {stdout}");
     }
@@ -70,7 +93,18 @@ fn render_writes_png_and_exr_and_prints_stats() {
         .iter()
         .map(|c| c.name.to_string())
         .collect();
-    for n in ["R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "enclosures"] {
+    for n in [
+        "R",
+        "G",
+        "B",
+        "A",
+        "Z",
+        "N.X",
+        "N.Y",
+        "N.Z",
+        "enclosures",
+        "uncertified",
+    ] {
         assert!(
             names.iter().any(|x| x == n),
             "EXR lacks channel {n}: {names:?}"
@@ -176,7 +210,7 @@ fn bad_flags_are_refused() {
         (vec!["render", &s, "--solver", "magic"], "unknown solver"),
         (
             vec!["render", &s, "--threads", "0", "-o", png.to_str().unwrap()],
-            "--threads must be at least 1",
+            "--threads 0 must lie in 1..=1024",
         ),
         (
             vec![
@@ -222,4 +256,155 @@ fn an_unwritable_output_fails_cleanly() {
         0,
         "nothing half-written"
     );
+}
+
+#[test]
+fn the_march_solver_always_returns() {
+    let dir = temp_dir("march");
+    let png = dir.join("m.png");
+    let limit = std::time::Duration::from_secs(120);
+    // A step far below the ulp of t: t + step == t.
+    let o = gse_within(
+        &[
+            "render",
+            &scene("sphere.toml"),
+            "--solver",
+            "march",
+            "--march-step",
+            "1e-20",
+            "--size",
+            "16x16",
+            "-o",
+            png.to_str().unwrap(),
+        ],
+        limit,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A hit 1e5 scene sizes away, where an absolute bisection tolerance is below ulp(t).
+    let far = dir.join("far.toml");
+    std::fs::write(
+        &far,
+        "[camera]\nposition = [0.0, 0.0, 1e5]\nlook_at = [0.0, 0.0, 0.0]\nfov = 0.002\n\
+         [[gse]]\nsize = 1.0\npoints = [ { position = [0.0, 0.0, 0.0], weight = 1.0 } ]\n",
+    )
+    .unwrap();
+    let o = gse_within(
+        &[
+            "render",
+            far.to_str().unwrap(),
+            "--solver",
+            "march",
+            "--size",
+            "16x16",
+            "--stats",
+            "-o",
+            png.to_str().unwrap(),
+        ],
+        limit,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let hits: u64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("hits"))
+        .and_then(|v| v.trim().parse().ok())
+        .expect("a hits line");
+    assert!(hits > 50, "the far sphere is found: {stdout}");
+}
+
+#[test]
+fn an_object_without_a_proven_bound_is_said_to_be_searched_only_in_a_ball() {
+    let dir = temp_dir("unbounded");
+    let path = dir.join("balanced.toml");
+    // Two points of opposite weight with f = 1: F's sign far away is not settled.
+    std::fs::write(
+        &path,
+        "[camera]\nposition = [0.0, 0.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n[[gse]]\nsize = 0.5\n\
+         shape = \"constant\"\npoints = [ { position = [0.0, 0.0, 0.0], weight = 1.0 }, \
+         { position = [1.0, 0.0, 0.0], weight = -1.0 } ]\n",
+    )
+    .unwrap();
+    let check = gse(&["check", path.to_str().unwrap()]);
+    assert!(check.status.success(), "{}", stderr(&check));
+    let out = String::from_utf8_lossy(&check.stdout);
+    assert!(
+        out.contains("no provable bound") && out.contains("searched only within"),
+        "{out}"
+    );
+    let png = dir.join("b.png");
+    let render = gse(&[
+        "render",
+        path.to_str().unwrap(),
+        "--size",
+        "8x8",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(render.status.success(), "{}", stderr(&render));
+    assert!(stderr(&render).contains("warning: object 0: no provable bound"));
+}
+
+#[test]
+fn random_flag_values_give_a_picture_or_one_clear_error() {
+    let dir = temp_dir("flag-fuzz");
+    let png = dir.join("f.png");
+    let s = scene("sphere.toml");
+    let values = [
+        "0",
+        "-0",
+        "1",
+        "-1",
+        "1.5",
+        "nan",
+        "NaN",
+        "inf",
+        "-inf",
+        "1e309",
+        "1e-320",
+        "",
+        " ",
+        "abc",
+        "8x8",
+        "0x0",
+        "8x",
+        "x8",
+        "99999999x1",
+        "3",
+        "0.001",
+        "-1e-20",
+        "1e20",
+        "18446744073709551616",
+        "z",
+        "interval",
+        "march",
+        "reference",
+    ];
+    let flags = ["--size", "--march-step", "--threads", "--solver"];
+    let mut cases = 0;
+    for flag in flags {
+        for value in values {
+            let mut args = vec!["render", &s, "-o", png.to_str().unwrap()];
+            // Keep renders tiny unless the size itself is what is fuzzed.
+            if flag != "--size" {
+                args.extend(["--size", "8x8"]);
+            } else if value.contains('x') && value.len() > 6 {
+                continue; // a valid but huge image is a long render, not a fuzz case
+            }
+            if flag == "--march-step" {
+                args.extend(["--solver", "march"]);
+            }
+            args.extend([flag, value]);
+            let o = gse_within(&args, std::time::Duration::from_secs(60));
+            cases += 1;
+            let err = stderr(&o);
+            assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+            if !o.status.success() {
+                assert!(
+                    err.starts_with("error:") && err.trim_end().lines().count() <= 8,
+                    "{args:?}: {err}"
+                );
+            }
+        }
+    }
+    assert!(cases > 90);
 }

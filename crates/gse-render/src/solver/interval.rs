@@ -218,3 +218,73 @@ impl Solver for IntervalSolver {
             .find_map(|&s| self.isolate(field, ray, s, res, &mut work, c))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+    use gse_core::{BumpFn, GravityPoint, GseModel, Ripple, ShapeFamily, ShapeFn};
+
+    /// A blob around the origin, with a far point and a faint ripple so that F goes through
+    /// the generic formula, whose value exactly at a gravity point is empty (d_max / 0).
+    fn blob() -> AnyField {
+        let pts = vec![
+            GravityPoint::new(DVec3::ZERO, 1.0).unwrap(),
+            GravityPoint::new(DVec3::new(100.0, 0.0, 0.0), 1e-6).unwrap(),
+        ];
+        let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
+        let faint = BumpFn::Ripple(Ripple::new(1e-9, 1.0, 0.0).unwrap());
+        AnyField::Gse(GseModel::new(pts, 0.4, shape, faint).unwrap())
+    }
+
+    #[test]
+    fn an_empty_end_enclosure_decides_nothing() {
+        let field = blob();
+        // The ray passes exactly through the gravity point at t = 2.
+        let ray = Ray::new(DVec3::new(-2.0, 0.0, 0.0), DVec3::X);
+        let at = field.root_value_enclosure(&ray, 2.0);
+        assert!(at.is_empty(), "{at}");
+        let solver = IntervalSolver::new(1e-7, 1_000_000);
+        let res = Resolution::new(&field, &ray, solver.refine_tolerance);
+        let (mut work, mut c) = (0, Counters::default());
+        let seg = Interval::new(2.0, 2.6).unwrap();
+        assert!(matches!(
+            solver.monotone(&field, &ray, seg, res, &mut work, &mut c),
+            Ends::Undecided
+        ));
+        // The search goes on past the point to where the ray leaves the blob (F < 0 inside,
+        // F(2.6) > 0), a certified root — not the gravity point itself.
+        assert!(field.value(ray.at(2.6)) > 0.0);
+        let root = solver
+            .find(&field, &ray, &[seg], Query::First, &mut c)
+            .expect("the exit");
+        assert!(root.certified && root.t > 2.2, "{root:?}");
+        assert!(field.value(ray.at(root.t)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_search_stops_at_the_work_cap_and_says_so() {
+        let field = blob();
+        let ray = Ray::new(DVec3::new(-2.0, 0.3, 0.0), DVec3::X);
+        let solver = IntervalSolver::new(1e-7, 3);
+        let mut c = Counters::default();
+        let seg = [Interval::new(0.0, 4.0).unwrap()];
+        let root = solver.find(&field, &ray, &seg, Query::First, &mut c);
+        assert_eq!(c.capped, 1);
+        assert!(c.enclosures <= 3);
+        assert!(
+            root.is_some_and(|r| !r.certified),
+            "undecided space is not reported empty"
+        );
+    }
+
+    #[test]
+    fn huge_spans_split_geometrically() {
+        let t = Interval::new(0.0, 1e150).unwrap();
+        let (near, far) = split(t, 1e-8);
+        assert!(near.hi() < 1e72 && near.hi() > 1e70, "{near}");
+        assert_eq!((near.lo(), far.hi()), (0.0, 1e150));
+        let (a, _) = split(Interval::new(1.0, 3.0).unwrap(), 1e-8);
+        assert_eq!(a.hi(), 2.0);
+    }
+}
