@@ -196,7 +196,7 @@ fn the_extreme_scales_are_right_not_only_alike() {
             .iter()
             .map(|&(x, y, z)| (DVec3::new(x, y, z) * s, 0.5 * s))
             .collect();
-        let v = judge(&scene, 24, 24, 0, &balls);
+        let v = judge(&scene, 24, 24, &[balls]);
         report(&format!("three points at 2^{m}, k = {k}"), &v);
         assert!(v.hits > 50);
         assert!(v.clean(), "{v:?}");
@@ -223,7 +223,7 @@ fn a_far_point_or_object_does_not_coarsen_the_tolerance() {
             (DVec3::new(far, 0.0, 0.0), 0.5),
         ]
     };
-    let v = judge(&with_far_point(1e8), 35, 35, 0, &near_balls(1e8));
+    let v = judge(&with_far_point(1e8), 35, 35, &[near_balls(1e8)]);
     report("three points + one 1e8 away", &v);
     assert!(v.hits > 100 && v.clean(), "{v:?}");
 
@@ -234,7 +234,13 @@ fn a_far_point_or_object_does_not_coarsen_the_tolerance() {
          [[gse]]\nsize = 0.5\npoints = [ { position = [-0.4, 0.0, 0.0], weight = 1.0 }, \
          { position = [0.4, 0.0, 0.0], weight = 0.7 }, { position = [0.0, 0.45, 0.1], weight = 0.5 } ]"
     );
-    let v = judge(&scene(&text), 35, 35, 0, &near_balls(0.0)[..3]);
+    let soft_region = vec![(DVec3::new(3e7, 0.0, 0.0), 1.0)];
+    let v = judge(
+        &scene(&text),
+        35,
+        35,
+        &[near_balls(0.0)[..3].to_vec(), soft_region],
+    );
     report("three points + a soft atom 3e7 away", &v);
     assert!(v.hits > 100 && v.clean(), "{v:?}");
 }
@@ -248,7 +254,7 @@ fn blinn_atoms_with_blobbiness_near_zero_are_spheres() {
              blobbiness = {b:e} }} ]\n"
         );
         // One atom: F = T − T e^{B(r²/R² − 1)} vanishes exactly at r = R.
-        let v = judge(&scene(&text), 32, 32, 0, &[(DVec3::ZERO, 1.5)]);
+        let v = judge(&scene(&text), 32, 32, &[vec![(DVec3::ZERO, 1.5)]]);
         report(&format!("one Blinn atom, B = {b:e}"), &v);
         assert!(
             v.hits > 200 && v.hits < 1024,

@@ -2,8 +2,13 @@
 //! certified reference's (dense interval subdivision to a much finer tolerance, no monotonicity
 //! shortcut). The same comparison is reported for Blinn's isolation and fixed-step marching,
 //! which are expected to get some pixels wrong.
+//!
+//! The reference shares the enclosures with the solver, so it cannot catch their faults; the
+//! second test judges every bundled scene the independent truth covers (no bumps) against it:
+//! 128-bit interval bisection along each pixel's exact ray (see `truth.rs`).
 
 use gse_render::SolverKind;
+use gse_tests::truth::{independent_regions, judge};
 use gse_tests::{bundled_scenes, render, small};
 
 fn mismatches(a: &[bool], b: &[bool]) -> usize {
@@ -50,5 +55,49 @@ fn the_interval_solver_matches_the_certified_reference_on_every_scene() {
     for line in &report {
         println!("{line}");
     }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn the_interval_solver_has_no_holes_or_false_hits_against_the_independent_truth() {
+    let mut failures = Vec::new();
+    let mut judged = 0;
+    println!("against the 128-bit truth (no shadows)");
+    for (name, scene) in bundled_scenes() {
+        let Some(regions) = independent_regions(&scene) else {
+            println!("{name:<16} has bumps: not covered by the truth");
+            continue;
+        };
+        let points = scene
+            .objects
+            .iter()
+            .map(|o| o.field.len())
+            .max()
+            .unwrap_or(1);
+        if points > 100 {
+            println!("{name:<16} {points} points: too many for the truth in CI");
+            continue;
+        }
+        // The truth costs about points × pixels (and more for the loose ball of a model with
+        // negative weights); keep each scene to a few seconds.
+        let negative = matches!(&scene.objects[0].field,
+            gse_core::AnyField::Gse(m) if m.points().iter().any(|p| p.weight() < 0.0));
+        let width = if points > 8 {
+            16
+        } else if negative {
+            24
+        } else {
+            40
+        };
+        let options = small(&scene, width, SolverKind::Interval, false);
+        let start = std::time::Instant::now();
+        let v = judge(&scene, options.width, options.height, &regions);
+        println!("{name:<16} {v:?} ({:.1} s)", start.elapsed().as_secs_f64());
+        judged += 1;
+        if !v.clean() {
+            failures.push(format!("{name}: {v:?}"));
+        }
+    }
+    assert!(judged >= 7, "the truth judged {judged} scenes");
     assert!(failures.is_empty(), "{failures:#?}");
 }
