@@ -37,6 +37,14 @@ impl Ball {
     /// error of disc is u·|w|·|v|·r|v| instead of u·|w|²|v|². Every operation rounds outward
     /// (tightest interval ops), so no margin has to be argued: the result holds the exact chord.
     pub fn clip(&self, ray: &Ray) -> Option<(f64, f64)> {
+        if self.surely_missed(ray) {
+            return None;
+        }
+        self.chord(ray)
+    }
+
+    /// The interval chord of [`Ball::clip`], without the quick rejection.
+    fn chord(&self, ray: &Ray) -> Option<(f64, f64)> {
         let r = Interval::point(self.radius) * (1.0 + MARGIN);
         let (o, v, c) = (
             ray.origin.to_array(),
@@ -61,6 +69,26 @@ impl Ball {
         let t0 = ((-wv - s) / vv).lo();
         let t1 = ((-wv + s) / vv).hi();
         (t0 <= t1).then_some((t0, t1))
+    }
+
+    /// A cheap f64 test that the ray's line passes the (enlarged) ball by more than any
+    /// rounding: most balls of a union are missed by most rays, and the interval chord costs
+    /// several times more.
+    ///
+    /// With w = o − c rounded (error ≤ u|w| per coordinate), each component of w × v computed in
+    /// f64 is within 4u|w||v| of the exact one (the rounding of w, two products and a
+    /// difference), so the vector within 7u|w||v| and its length, after the square root's own
+    /// rounding, within 7u|w||v| + 2u|w × v|. The line misses the ball iff |w × v| > r|v|; the
+    /// test asks for that with twice this slack.
+    #[inline]
+    fn surely_missed(&self, ray: &Ray) -> bool {
+        const U: f64 = f64::EPSILON * 0.5;
+        let w = ray.origin - self.centre;
+        let (wl, vl) = (w.length(), ray.dir.length());
+        let cross = w.cross(ray.dir).length();
+        let reach = self.radius * (1.0 + MARGIN) * vl * (1.0 + 4.0 * U);
+        let slack = 2.0 * (7.0 * U * wl * vl + 2.0 * U * cross);
+        cross - slack > reach
     }
 
     /// Whether `x` lies in the ball.
@@ -172,6 +200,40 @@ mod tests {
         assert_eq!(out.len(), 2);
         assert!((out[0].lo() - 9.0).abs() < 1e-6 && (out[0].hi() - 12.5).abs() < 1e-6);
         assert!((out[1].lo() - 14.0).abs() < 1e-6 && (out[1].hi() - 16.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_quick_rejection_never_drops_a_chord_the_interval_test_keeps() {
+        // Lines that pass the enlarged ball's rim at r (1 ± 10⁻ᵏ), from near and very far:
+        // wherever the interval chord is not empty, the quick test must not call it missed.
+        let ball = Ball {
+            centre: DVec3::new(0.1, -0.2, 0.3),
+            radius: 1.0,
+        };
+        let rim = 1.0 + MARGIN;
+        let mut kept = 0;
+        for dir in 0..12 {
+            // Oblique directions, so that w × v is a difference of large rounded products.
+            let a = f64::from(dir) * 0.7 + 0.2;
+            let v = DVec3::new(a.cos() * 0.6, a.sin() * 0.8, 1.0).normalize();
+            let n = v.cross(DVec3::new(0.3, 1.0, -0.2)).normalize();
+            for far in [1.0, 1e3, 1e6, 1e9, 1e12] {
+                for k in 0..17 {
+                    for sign in [-1.0, 1.0] {
+                        let pass = rim * (1.0 + sign * 10f64.powi(-k));
+                        let ray = Ray::new(ball.centre - v * far + n * pass, v);
+                        if ball.chord(&ray).is_some() {
+                            kept += 1;
+                            assert!(
+                                !ball.surely_missed(&ray),
+                                "from {far} away, passing at {pass}: a kept chord was rejected"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(kept > 600, "{kept}");
     }
 
     #[test]
