@@ -273,3 +273,76 @@ fn blinn_atoms_with_blobbiness_near_zero_are_spheres() {
         "{err}"
     );
 }
+
+#[test]
+fn a_far_object_does_not_move_the_shadows() {
+    let model = "[camera]\nposition = [0.3, 0.4, 3.0]\nlook_at = [0.0, 0.0, 0.0]\nfov = 40\n\
+        [[light]]\ntype = \"point\"\nposition = [4.0, 0.6, 1.0]\n\
+        [[gse]]\nsize = 0.5\npoints = [ { position = [-0.4, 0.0, 0.0], weight = 1.0 }, \
+        { position = [0.4, 0.0, 0.0], weight = 0.7 }, { position = [0.0, 0.45, 0.1], weight = 0.5 } ]\n";
+    let far = format!(
+        "{model}[[soft]]\natoms = [ {{ centre = [3e7, -3e7, 0.0], radius = 1.0, strength = 1.0 }} ]\n"
+    );
+    let (alone, beside) = (scene(model), scene(&far));
+    let options = gse_tests::small(&alone, 48, SolverKind::Interval, true);
+    let unshadowed = gse_tests::render(
+        &alone,
+        gse_tests::small(&alone, 48, SolverKind::Interval, false),
+    );
+    let (a, b) = (
+        gse_tests::render(&alone, options),
+        gse_tests::render(&beside, options),
+    );
+    // Pixels in a cast shadow: lit without shadow rays, darker with them.
+    let in_shadow = |img: &gse_render::Framebuffer| {
+        img.pixels()
+            .iter()
+            .zip(unshadowed.pixels())
+            .filter(|(s, u)| s.is_hit() && u.rgba[0] - s.rgba[0] > 0.05)
+            .count()
+    };
+    assert!(
+        in_shadow(&a) > 10,
+        "the model shadows itself: {}",
+        in_shadow(&a)
+    );
+    let differ = a
+        .pixels()
+        .iter()
+        .zip(b.pixels())
+        .filter(|(x, y)| x.rgba != y.rgba || x.depth != y.depth)
+        .count();
+    assert_eq!(
+        differ, 0,
+        "{differ} pixels change when an object 4e7 away is added"
+    );
+}
+
+#[test]
+fn a_far_camera_shades_like_a_near_one() {
+    // A hit 10¹² away is only known to ~10⁻⁴: a shadow ray lifted less than that starts inside
+    // the surface and shadows its own pixel (acne all over the disc).
+    let near = far_sphere(1e4);
+    let far = far_sphere(1e12);
+    let options = gse_tests::small(&near, 48, SolverKind::Interval, true);
+    let (a, b) = (
+        gse_tests::render(&near, options),
+        gse_tests::render(&far, options),
+    );
+    let both: Vec<_> = a
+        .pixels()
+        .iter()
+        .zip(b.pixels())
+        .filter(|(x, y)| x.is_hit() && y.is_hit())
+        .collect();
+    assert!(both.len() > 400);
+    let differ = both
+        .iter()
+        .filter(|(x, y)| (x.rgba[0] - y.rgba[0]).abs() > 0.05)
+        .count();
+    assert!(
+        differ * 50 < both.len(),
+        "{differ} of {} pixels shade differently from 1e12 away",
+        both.len()
+    );
+}

@@ -159,7 +159,7 @@ impl Hp {
 
     /// self / o for o > 0 throughout (else the whole line).
     pub fn div_pos(&self, o: &Hp) -> Hp {
-        if !(o.lo.is_positive() && !o.lo.is_zero()) {
+        if !o.lo.is_positive() || o.lo.is_zero() {
             return Hp::entire();
         }
         let q = |a: &BigFloat, b: &BigFloat| a.div(b, P, RM);

@@ -38,7 +38,7 @@ impl BlinnAtom {
         let blobbiness = negative("blobbiness", blobbiness)?;
         let worst_share = TAIL_FRACTION / crate::MAX_POINTS as f64;
         let reach = radius * cutoff_factor_sq(blobbiness, worst_share).sqrt();
-        if !(reach <= MAX_LENGTH) {
+        if reach.is_nan() || reach > MAX_LENGTH {
             return Err(ModelError::new(
                 "blobbiness",
                 format!(

@@ -8,7 +8,7 @@
 use crate::camera::Camera;
 use crate::counters::{Counters, RenderStats};
 use crate::framebuffer::{Framebuffer, Pixel};
-use crate::shade::shade;
+use crate::shade::{Surface, shade};
 use crate::solver::{Query, Solver, SolverKind};
 use crate::world::World;
 use gse_core::scene::{Light, Scene};
@@ -187,15 +187,13 @@ impl Renderer {
         c.uncertified += u64::from(!hit.certified);
         let x = ray.at(hit.t);
         let n = self.world.normal(hit.object, x, -ray.dir);
+        let surface = Surface::on_ray(hit.object, &ray, hit.t, n);
         let rgb = shade(
             &self.world,
             self.solver.as_ref(),
             &self.lights,
             self.options.shadows,
-            hit.object,
-            x,
-            n,
-            ray.dir,
+            &surface,
             c,
             scratch,
         );

@@ -14,33 +14,62 @@ use gse_interval::Interval;
 /// times the isolation tolerance, which bounds how far the hit may lie from the surface.
 const SHADOW_OFFSET: f64 = 1e-5;
 
-/// The lift off the surface at `x` for an object of feature size `feature`: the offset above,
-/// and at least a few ulps of x's coordinates (a hit far from the origin is only known to those).
-pub fn shadow_offset(feature: f64, x: DVec3) -> f64 {
-    (SHADOW_OFFSET * feature).max(64.0 * f64::EPSILON * x.abs().max_element())
+/// A hit to shade.
+#[derive(Clone, Copy, Debug)]
+pub struct Surface {
+    /// Which object.
+    pub object: usize,
+    /// The hit point.
+    pub x: DVec3,
+    /// The unit normal, facing the viewer.
+    pub normal: DVec3,
+    /// The direction the viewer looks along (towards `x`).
+    pub view: DVec3,
+    /// How far the computed `x` may lie from the ray's true root point: the ray's own resolution
+    /// (a few ulps of its origin and of t·|v|), which a distant camera makes large.
+    pub position_error: f64,
 }
 
-/// Shades a hit of object `object` at `x` with unit normal `n` (facing the viewer along `-view`)
-/// in linear RGB.
-#[allow(clippy::too_many_arguments)]
+impl Surface {
+    /// The hit of `ray` at `t` on `object` with unit normal `normal`.
+    pub fn on_ray(object: usize, ray: &Ray, t: f64, normal: DVec3) -> Surface {
+        let scale = ray.origin.abs().max_element() + t.abs() * ray.dir.abs().max_element();
+        Surface {
+            object,
+            x: ray.at(t),
+            normal,
+            view: ray.dir,
+            position_error: 16.0 * f64::EPSILON * scale,
+        }
+    }
+}
+
+/// The lift off the surface for an object of feature size `feature` at `s`: the offset above,
+/// four times the hit's position error, and at least a few ulps of x's own coordinates.
+pub fn shadow_offset(feature: f64, s: &Surface) -> f64 {
+    (SHADOW_OFFSET * feature)
+        .max(4.0 * s.position_error)
+        .max(64.0 * f64::EPSILON * s.x.abs().max_element())
+}
+
+/// Shades the hit `s` in linear RGB.
 pub fn shade(
     world: &World,
     solver: &dyn Solver,
     lights: &[Light],
     shadows: bool,
-    object: usize,
-    x: DVec3,
-    n: DVec3,
-    view: DVec3,
+    s: &Surface,
     c: &mut Counters,
     scratch: &mut Vec<Interval>,
 ) -> [f64; 3] {
     use gse_core::Field;
-    let m = &world.objects()[object].material;
+    let (x, n) = (s.x, s.normal);
+    let object = &world.objects()[s.object];
+    let m = &object.material;
     let albedo = DVec3::from_array(m.colour());
     let mut colour = albedo * m.ambient();
-    let eye = -view.normalize();
-    let origin = x + n * shadow_offset(world.objects()[object].field.feature_size(), x);
+    let eye = -s.view.normalize();
+    let origin = x + n * shadow_offset(object.field.feature_size(), s);
     for light in lights {
         let (to_light, distance) = match light.kind() {
             LightKind::Point(p) => {
