@@ -77,18 +77,21 @@ impl Ball {
     ///
     /// With w = o − c rounded (error ≤ u|w| per coordinate), each component of w × v computed in
     /// f64 is within 4u|w||v| of the exact one (the rounding of w, two products and a
-    /// difference), so the vector within 7u|w||v| and its length, after the square root's own
-    /// rounding, within 7u|w||v| + 2u|w × v|. The line misses the ball iff |w × v| > r|v|; the
-    /// test asks for that with twice this slack.
+    /// difference), so the vector C' is within 7u|w||v| of the exact C. Its squared length is
+    /// computed with relative error ≤ 4u, so |C| ≥ √(|C'|²_computed)(1 − 3u) − 7u|w||v|, and
+    /// |w||v| ≤ √(w·w v·v)(1 + 4u). The line misses the ball iff |C| > r|v|. In squares, with
+    /// (a + b)² ≤ a²(1 + η) + b²(1 + 1/η) for the small b = 14u|w||v| and η = 14u, a sufficient
+    /// condition is |C'|²(1 − 12u) > r²|v|²(1 + 32u) + 16u·(w·w)(v·v): every margin at least
+    /// doubled, and no square root.
     #[inline]
     fn surely_missed(&self, ray: &Ray) -> bool {
         const U: f64 = f64::EPSILON * 0.5;
         let w = ray.origin - self.centre;
-        let (wl, vl) = (w.length(), ray.dir.length());
-        let cross = w.cross(ray.dir).length();
-        let reach = self.radius * (1.0 + MARGIN) * vl * (1.0 + 4.0 * U);
-        let slack = 2.0 * (7.0 * U * wl * vl + 2.0 * U * cross);
-        cross - slack > reach
+        let vv = ray.dir.length_squared();
+        let cross2 = w.cross(ray.dir).length_squared();
+        let r = self.radius * (1.0 + MARGIN);
+        let bound2 = r * r * vv * (1.0 + 32.0 * U) + 16.0 * U * w.length_squared() * vv;
+        cross2 * (1.0 - 12.0 * U) > bound2
     }
 
     /// Whether `x` lies in the ball.

@@ -20,16 +20,17 @@
 //! Soundness without interval arithmetic per operation: every quantity is computed in f64 and
 //! then widened by a bound on its rounding error (u = 2^-53):
 //! - a distance carries at most 3u·S + 2u·|x| of error, S the sum of the magnitudes that went
-//!   into it (widened by 32u of those); dividing by d adds one rounding (widened by 4u);
+//!   into it (widened by 32u of those); multiplying by 1/d adds two roundings (widened by 4u);
 //! - the power r^n = s^-n is formed from r = 1/s (one rounding, amplified n times) by at most
 //!   2 log₂ n products, so its relative error is at most (n + 2 log₂ n + 1)u; it is formed as a
 //!   power *of 1/s*, so that where s^-n overflows it is +∞ and where it underflows it is 0, never
 //!   0 where the true value is huge (which 1 / s^n would give). Non-integer k goes through libm's
 //!   pow (within 1 ulp). (s − 1) adds one rounding. [`PowerSum::term_err`] is twice the sum;
-//! - the linear factor (1 − k) s + k of h' cancels near s*: it is formed with one fused
-//!   multiply-add (one rounding of the exact value when 1 − k is exact, as it is for every
-//!   k ≥ ½), and an *absolute* error of 2u·|1 − k|·s·s^(−k−1) is added to every h' bound, which
-//!   also covers an inexact 1 − k;
+//! - the linear factor L = (1 − k) s + k of h' cancels near s*, so its error is not relative:
+//!   with c = fl(1 − k) (error ≤ u|1 − k|), the product c·s and the sum each rounded once,
+//!   |fl(L) − L| ≤ u|fl(L)|(1 + u) + (2u + u²)|1 − k| s. The relative part is inside the term
+//!   widening; the *absolute* part is added to every h' bound as 3u·|1 − k|·s·s^(−k−1) (with room
+//!   for the power's own error);
 //! - a sum of n terms at most n·u·Σ|terms| (widened by 4(n+2)u).
 //!
 //! The soundness property tests hold this code against `Dual<Interval>` point enclosures; the
@@ -45,7 +46,7 @@ use gse_interval::Interval;
 pub(crate) const U: f64 = f64::EPSILON * 0.5;
 /// Widening of a distance: 32u of the magnitudes it was computed from.
 const DIST_ERR: f64 = 32.0 * U;
-/// Relative widening of a distance divided by d (one rounding).
+/// Relative widening of a distance divided by d (two roundings: 1/d and the product).
 const RATIO_ERR: f64 = 4.0 * U;
 
 /// The precomputed sum Σ φ_i h(d_i). See the module docs.
@@ -62,6 +63,8 @@ pub struct PowerSum {
     k_int: Option<i32>,
     /// The model's size d: distances are measured in units of it.
     size: f64,
+    /// 1 / d (exactly scaled with d when d is scaled by a power of two).
+    inv_size: f64,
     /// The relative widening of h and h' at a point (see the module docs).
     term_err: f64,
     /// Where h peaks (k / (k − 1), or ∞ for k ≤ 1) and its value there.
@@ -121,6 +124,7 @@ impl PowerSum {
             k,
             k_int,
             size,
+            inv_size: 1.0 / size,
             term_err: 2.0 * (power + 2.0) * U,
             peak: f64::INFINITY,
             h_peak: f64::INFINITY,
@@ -185,7 +189,7 @@ impl PowerSum {
     /// h at a distance `u` (world units): h(u / d).
     #[inline]
     pub(crate) fn h(&self, u: f64) -> f64 {
-        self.h_unit(u / self.size)
+        self.h_unit(u * self.inv_size)
     }
 
     /// h'(s) = s^(−k−1) ((1 − k) s + k), and the absolute part of its error bound (the module
@@ -203,9 +207,11 @@ impl PowerSum {
     #[inline]
     fn dh_from(&self, p: f64, s: f64) -> (f64, f64) {
         let one_minus_k = 1.0 - self.k;
-        let linear = one_minus_k.mul_add(s, self.k);
-        let abs = 2.0 * U * one_minus_k.abs() * s * p;
-        (p * linear, if abs.is_nan() { 0.0 } else { abs })
+        let abs = 3.0 * U * one_minus_k.abs() * s * p;
+        (
+            p * (one_minus_k * s + self.k),
+            if abs.is_nan() { 0.0 } else { abs },
+        )
     }
 
     /// h(s) and h'(s) (with h''s absolute error part), sharing one division for small integer k.
@@ -252,10 +258,10 @@ impl PowerSum {
         (self.widen_down(min, 0.0), self.widen_up(max, 0.0))
     }
 
-    /// [lo / d, hi / d], rounded outward.
+    /// [lo / d, hi / d], rounded outward (as lo · (1/d): two roundings, within RATIO_ERR).
     #[inline]
     fn in_units(&self, lo: f64, hi: f64) -> (f64, f64) {
-        let (lo, hi) = (lo / self.size, hi / self.size);
+        let (lo, hi) = (lo * self.inv_size, hi * self.inv_size);
         (
             (lo - RATIO_ERR * lo).max(0.0),
             hi + RATIO_ERR * hi + f64::from_bits(1),
@@ -351,7 +357,7 @@ impl PowerSum {
         let (_, slope_hi) = slope(b, db);
         let (lo, hi) = self.in_units(lo, hi);
         let per_d = |x: f64, up: bool| {
-            let y = x / self.size;
+            let y = x * self.inv_size;
             if up {
                 y + RATIO_ERR * y.abs()
             } else {
@@ -433,9 +439,9 @@ impl PowerSum {
             let phi = self.weights[i];
             let r = self.offset(i, x);
             let u = r.length();
-            let (h, (dh, _)) = self.h_dh(u / self.size);
+            let (h, (dh, _)) = self.h_dh(u * self.inv_size);
             g += phi * h;
-            dg += phi * dh * (r.dot(ray.dir) / u / self.size);
+            dg += phi * dh * (r.dot(ray.dir) / u * self.inv_size);
         }
         (g, dg)
     }
@@ -457,8 +463,8 @@ impl PowerSum {
         for i in 0..self.weights.len() {
             let r = self.offset(i, x);
             let u = r.length();
-            let (_, (dh, _)) = self.h_dh(u / self.size);
-            grad += r * (self.weights[i] * dh / u / self.size);
+            let (_, (dh, _)) = self.h_dh(u * self.inv_size);
+            grad += r * (self.weights[i] * dh / u * self.inv_size);
         }
         DVec3::select(grad.is_finite_mask(), grad, DVec3::ZERO)
     }
