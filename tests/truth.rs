@@ -141,15 +141,7 @@ impl Hp {
                 a.mul(b, P, RM)
             }
         };
-        let c = [
-            p(&self.lo, &o.lo),
-            p(&self.lo, &o.hi),
-            p(&self.hi, &o.lo),
-            p(&self.hi, &o.hi),
-        ];
-        let lo = c.iter().cloned().reduce(min).unwrap_or_else(zero);
-        let hi = c.iter().cloned().reduce(max).unwrap_or_else(zero);
-        Hp::raw(lo, hi)
+        Hp::corners(self, o, p)
     }
 
     /// self · k.
@@ -163,11 +155,17 @@ impl Hp {
             return Hp::entire();
         }
         let q = |a: &BigFloat, b: &BigFloat| a.div(b, P, RM);
+        Hp::corners(self, o, q)
+    }
+
+    /// The hull of `op` at the four corners of x × y, widened: × and ÷ (for a divisor of one
+    /// sign) are monotone in each argument, so their range is spanned by the corners.
+    fn corners(x: &Hp, y: &Hp, op: impl Fn(&BigFloat, &BigFloat) -> BigFloat) -> Hp {
         let c = [
-            q(&self.lo, &o.lo),
-            q(&self.lo, &o.hi),
-            q(&self.hi, &o.lo),
-            q(&self.hi, &o.hi),
+            op(&x.lo, &y.lo),
+            op(&x.lo, &y.hi),
+            op(&x.hi, &y.lo),
+            op(&x.hi, &y.hi),
         ];
         let lo = c.iter().cloned().reduce(min).unwrap_or_else(zero);
         let hi = c.iter().cloned().reduce(max).unwrap_or_else(zero);
