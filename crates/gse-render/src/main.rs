@@ -54,6 +54,10 @@ enum Command {
         /// Print the work counters: rays, enclosures, refinement steps, time, rays per second.
         #[arg(long)]
         stats: bool,
+        /// The most enclosures and refinement steps one search along one ray may take; a search
+        /// that reaches it is counted and drawn as an uncertified hit.
+        #[arg(long, default_value_t = RenderOptions::DEFAULT_WORK_CAP)]
+        work_cap: u64,
     },
     /// Draw a cross-section: inside filled, the F = 0 contour, gravity points as red/blue dots.
     Slice {
@@ -121,6 +125,7 @@ fn main() -> ExitCode {
             threads,
             no_shadows,
             stats,
+            work_cap,
         } => {
             let solver = match solver {
                 SolverKind::March { .. } => SolverKind::March { step: march_step },
@@ -135,6 +140,7 @@ fn main() -> ExitCode {
                 threads,
                 !no_shadows,
                 stats,
+                work_cap,
             )
         }
         Command::Slice {
@@ -165,7 +171,11 @@ fn render(
     threads: Option<usize>,
     shadows: bool,
     stats: bool,
+    work_cap: u64,
 ) -> Result<(), String> {
+    if work_cap == 0 {
+        return Err("--work-cap must be at least 1".into());
+    }
     if let SolverKind::March { step } = solver
         && !(step.is_finite() && step > 0.0)
     {
@@ -184,6 +194,7 @@ fn render(
     options.solver = solver;
     options.threads = threads;
     options.shadows = shadows;
+    options.work_cap = work_cap;
     let png = output.unwrap_or_else(|| {
         let stem = path
             .file_stem()
@@ -220,6 +231,14 @@ fn render(
     write_png(&image, &png).map_err(|e| e.to_string())?;
     if let Some(exr) = &exr {
         write_exr(&image, exr).map_err(|e| e.to_string())?;
+    }
+    let capped = render_stats.counters.capped;
+    if capped > 0 {
+        eprintln!(
+            "warning: {capped} searches reached the work cap of {} enclosures and refinement \
+             steps; their pixels are drawn as uncertified hits",
+            options.work_cap
+        );
     }
     if stats {
         println!(

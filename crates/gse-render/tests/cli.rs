@@ -313,6 +313,33 @@ fn the_march_solver_always_returns() {
 }
 
 #[test]
+fn a_search_at_the_work_cap_is_counted_and_warned_of() {
+    let dir = temp_dir("cap");
+    let png = dir.join("c.png");
+    let o = gse(&[
+        "render",
+        &scene("sphere.toml"),
+        "--size",
+        "8x8",
+        "--work-cap",
+        "1",
+        "--stats",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("reached the work cap of 1"),
+        "{}",
+        stderr(&o)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(!stdout.contains("capped searches   0"), "{stdout}");
+    let zero = gse(&["render", &scene("sphere.toml"), "--work-cap", "0"]);
+    assert!(stderr(&zero).contains("--work-cap must be at least 1"));
+}
+
+#[test]
 fn an_object_without_a_proven_bound_is_said_to_be_searched_only_in_a_ball() {
     let dir = temp_dir("unbounded");
     let path = dir.join("balanced.toml");
