@@ -1,6 +1,9 @@
 //! Helpers shared by the workspace-level tests: the bundled scenes and small renders of them,
-//! and the independent high-precision truth ([`truth`]).
+//! the independent high-precision truth ([`truth`]) and the judge that holds renders to it
+//! ([`judge`]).
 
+#[path = "judge.rs"]
+pub mod judge;
 #[path = "truth.rs"]
 pub mod truth;
 

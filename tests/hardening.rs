@@ -5,7 +5,8 @@
 use glam::DVec3;
 use gse_core::scene::Scene;
 use gse_render::{Camera, Counters, Query, RenderOptions, SolverKind, world::World};
-use gse_tests::truth::{Hp, Verdict, delta, judge};
+use gse_tests::judge::{Verdict, delta, judge};
+use gse_tests::truth::Hp;
 use std::path::Path;
 
 fn scene(text: &str) -> Scene {

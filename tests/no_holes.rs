@@ -8,7 +8,7 @@
 //! 128-bit interval bisection along each pixel's exact ray (see `truth.rs`).
 
 use gse_render::SolverKind;
-use gse_tests::truth::{independent_regions, judge};
+use gse_tests::judge::{independent_regions, judge};
 use gse_tests::{bundled_scenes, render, small};
 
 fn mismatches(a: &[bool], b: &[bool]) -> usize {
