@@ -26,72 +26,53 @@ const MARGIN: f64 = 1e-7;
 
 impl Ball {
     /// The ray parameters where the ray is inside the (slightly enlarged) ball, if any: an
-    /// interval that holds every t with |o + t·v − c| ≤ r for the exact f64 ray, computed in
-    /// interval arithmetic.
+    /// interval that holds every t with |o + t·v − c| ≤ r for the exact f64 ray.
     ///
-    /// With w = o − c, the chord is t = (−w·v ± √disc) / (v·v) where
-    /// disc = (v·v) r² − |w × v|². That form is the stable one: |w|²(v·v) − (w·v)² would cancel
-    /// to the tiny disc of a distant camera (its terms are |w|² ≈ 10¹⁰ times larger for a unit
-    /// ball seen from 10⁵ away), while each component of w × v is a difference of products of
-    /// the size of the chord's own distance from c, so its rounding error is u·|w||v| and the
-    /// error of disc is u·|w|·|v|·r|v| instead of u·|w|²|v|². Every operation rounds outward
-    /// (tightest interval ops), so no margin has to be argued: the result holds the exact chord.
+    /// With w = o − c, the chord is t = (−w·v ± √D) / (v·v) where D = (v·v) r² − |w × v|².
+    /// That form is the stable one: |w|²(v·v) − (w·v)² would cancel to the tiny D of a distant
+    /// camera (its terms are |w|² ≈ 10¹⁰ times larger for a unit ball seen from 10⁵ away), while
+    /// each component of w × v is a difference of products whose rounding error is u·|w||v|, so
+    /// the error of D is u·|w||v|·r|v| instead of u·|w|²|v|².
+    ///
+    /// It is computed in f64 with every rounding bounded (u = 2⁻⁵³, W = |w||v|, bounded above
+    /// by √(w·w v·v)(1 + 8u)):
+    /// - w = fl(o − c) is within u|w| of the exact offset; A = fl(v·v) within 4u·A;
+    ///   B = fl(w·v) within 5u·W (the offset's error and the dot product's);
+    /// - each component of fl(w × v) is within 4u·W of the exact one, so the vector within 7u·W;
+    ///   its squared length C' is computed with relative error 4u, so the exact |w × v|² is at
+    ///   least C' − 6u·C' − 14u·W·√C';
+    /// - X' = fl(A r²) is within 7u of the exact A r², so D ≤ X' − C' + 8u(X' + C') + 14u·W·√C'
+    ///   before the two roundings of that sum: **D's slack** is 16u(X' + C') + 28u·W·√C';
+    /// - the ends (−B ∓ √D)/A then carry B's 5uW, A's 4u, and the roundings of √, of the two sums
+    ///   and of the division, at most 8u of |B| + √D: **the numerator's slack** is
+    ///   10u·W + 18u(|B| + √D).
+    ///
+    /// Each slack is at least twice the bound it covers. The test
+    /// `the_f64_chord_holds_the_interval_chord` holds this against the same chord in interval
+    /// arithmetic (outward rounding per operation) from near and 10¹² away, at the rim, and
+    /// fails when either slack is removed.
     pub fn clip(&self, ray: &Ray) -> Option<(f64, f64)> {
-        if self.surely_missed(ray) {
-            return None;
-        }
-        self.chord(ray)
-    }
-
-    /// The interval chord of [`Ball::clip`], without the quick rejection.
-    fn chord(&self, ray: &Ray) -> Option<(f64, f64)> {
-        let r = Interval::point(self.radius) * (1.0 + MARGIN);
-        let (o, v, c) = (
-            ray.origin.to_array(),
-            ray.dir.to_array(),
-            self.centre.to_array(),
-        );
-        let w: [Interval; 3] = std::array::from_fn(|k| Interval::point(o[k]) - c[k]);
-        let v: [Interval; 3] = std::array::from_fn(|k| Interval::point(v[k]));
-        let vv = v[0].sqr() + v[1].sqr() + v[2].sqr();
-        if vv.hi() == 0.0 {
-            return None;
-        }
-        let wv = w[0] * v[0] + w[1] * v[1] + w[2] * v[2];
-        let cross = (w[1] * v[2] - w[2] * v[1]).sqr()
-            + (w[2] * v[0] - w[0] * v[2]).sqr()
-            + (w[0] * v[1] - w[1] * v[0]).sqr();
-        let disc = vv * r.sqr() - cross;
-        if disc.is_empty() || disc.hi() < 0.0 {
-            return None;
-        }
-        let s = disc.sqrt();
-        let t0 = ((-wv - s) / vv).lo();
-        let t1 = ((-wv + s) / vv).hi();
-        (t0 <= t1).then_some((t0, t1))
-    }
-
-    /// A cheap f64 test that the ray's line passes the (enlarged) ball by more than any
-    /// rounding: most balls of a union are missed by most rays, and the interval chord costs
-    /// several times more.
-    ///
-    /// With w = o − c rounded (error ≤ u|w| per coordinate), each component of w × v computed in
-    /// f64 is within 4u|w||v| of the exact one (the rounding of w, two products and a
-    /// difference), so the vector C' is within 7u|w||v| of the exact C. Its squared length is
-    /// computed with relative error ≤ 4u, so |C| ≥ √(|C'|²_computed)(1 − 3u) − 7u|w||v|, and
-    /// |w||v| ≤ √(w·w v·v)(1 + 4u). The line misses the ball iff |C| > r|v|. In squares, with
-    /// (a + b)² ≤ a²(1 + η) + b²(1 + 1/η) for the small b = 14u|w||v| and η = 14u, a sufficient
-    /// condition is |C'|²(1 − 12u) > r²|v|²(1 + 32u) + 16u·(w·w)(v·v): every margin at least
-    /// doubled, and no square root.
-    #[inline]
-    fn surely_missed(&self, ray: &Ray) -> bool {
         const U: f64 = f64::EPSILON * 0.5;
         let w = ray.origin - self.centre;
-        let vv = ray.dir.length_squared();
-        let cross2 = w.cross(ray.dir).length_squared();
+        let v = ray.dir;
+        let a = v.length_squared();
+        if a == 0.0 {
+            return None;
+        }
+        let big_w = (w.length_squared() * a).sqrt() * (1.0 + 8.0 * U);
+        let b = w.dot(v);
+        let c2 = w.cross(v).length_squared();
         let r = self.radius * (1.0 + MARGIN);
-        let bound2 = r * r * vv * (1.0 + 32.0 * U) + 16.0 * U * w.length_squared() * vv;
-        cross2 * (1.0 - 12.0 * U) > bound2
+        let x = a * r * r;
+        let d_slack = 16.0 * U * (x + c2) + 28.0 * U * big_w * c2.sqrt();
+        let d_hi = x - c2 + d_slack;
+        if d_hi < 0.0 {
+            return None;
+        }
+        let s = d_hi.sqrt();
+        let slack = 10.0 * U * big_w + 18.0 * U * (b.abs() + s);
+        let (t0, t1) = ((-b - s - slack) / a, (-b + s + slack) / a);
+        (t0 <= t1).then_some((t0, t1))
     }
 
     /// Whether `x` lies in the ball.
@@ -205,38 +186,77 @@ mod tests {
         assert!((out[1].lo() - 14.0).abs() < 1e-6 && (out[1].hi() - 16.0).abs() < 1e-6);
     }
 
+    /// The chord of [`Ball::clip`] in interval arithmetic, every operation rounded outward:
+    /// the reference the f64 chord is held against.
+    fn interval_chord(ball: &Ball, ray: &Ray) -> Option<(f64, f64)> {
+        let r = Interval::point(ball.radius) * (1.0 + MARGIN);
+        let (o, v, c) = (
+            ray.origin.to_array(),
+            ray.dir.to_array(),
+            ball.centre.to_array(),
+        );
+        let w: [Interval; 3] = std::array::from_fn(|k| Interval::point(o[k]) - c[k]);
+        let v: [Interval; 3] = std::array::from_fn(|k| Interval::point(v[k]));
+        let vv = v[0].sqr() + v[1].sqr() + v[2].sqr();
+        let wv = w[0] * v[0] + w[1] * v[1] + w[2] * v[2];
+        let cross = (w[1] * v[2] - w[2] * v[1]).sqr()
+            + (w[2] * v[0] - w[0] * v[2]).sqr()
+            + (w[0] * v[1] - w[1] * v[0]).sqr();
+        let disc = vv * r.sqr() - cross;
+        if disc.is_empty() || disc.hi() < 0.0 {
+            return None;
+        }
+        let s = disc.sqrt();
+        Some((((-wv - s) / vv).lo(), ((-wv + s) / vv).hi()))
+    }
+
     #[test]
-    fn the_quick_rejection_never_drops_a_chord_the_interval_test_keeps() {
-        // Lines that pass the enlarged ball's rim at r (1 ± 10⁻ᵏ), from near and very far:
-        // wherever the interval chord is not empty, the quick test must not call it missed.
+    fn the_f64_chord_holds_the_interval_chord() {
+        // Lines that pass the enlarged ball's rim at r (1 ± 10⁻ᵏ) and through it, from near and
+        // very far, obliquely (so that w × v is a difference of large rounded products), with
+        // unit and non-unit directions: wherever the interval chord is not empty, the f64 one
+        // must hold it, and not be much wider.
         let ball = Ball {
             centre: DVec3::new(0.1, -0.2, 0.3),
             radius: 1.0,
         };
         let rim = 1.0 + MARGIN;
         let mut kept = 0;
-        for dir in 0..12 {
-            // Oblique directions, so that w × v is a difference of large rounded products.
-            let a = f64::from(dir) * 0.7 + 0.2;
-            let v = DVec3::new(a.cos() * 0.6, a.sin() * 0.8, 1.0).normalize();
-            let n = v.cross(DVec3::new(0.3, 1.0, -0.2)).normalize();
-            for far in [1.0, 1e3, 1e6, 1e9, 1e12] {
+        for dir in 0..12usize {
+            let a = dir as f64 * 0.7 + 0.2;
+            let unit = DVec3::new(a.cos() * 0.6, a.sin() * 0.8, 1.0).normalize();
+            let n = unit.cross(DVec3::new(0.3, 1.0, -0.2)).normalize();
+            let speed = [1.0, 3.7, 1e-3][dir % 3];
+            for far in [0.0, 1.0, 1e3, 1e6, 1e9, 1e12] {
                 for k in 0..17 {
-                    for sign in [-1.0, 1.0] {
-                        let pass = rim * (1.0 + sign * 10f64.powi(-k));
-                        let ray = Ray::new(ball.centre - v * far + n * pass, v);
-                        if ball.chord(&ray).is_some() {
-                            kept += 1;
-                            assert!(
-                                !ball.surely_missed(&ray),
-                                "from {far} away, passing at {pass}: a kept chord was rejected"
-                            );
-                        }
+                    for pass in [
+                        rim * (1.0 + 10f64.powi(-k)),
+                        rim * (1.0 - 10f64.powi(-k)),
+                        0.37,
+                    ] {
+                        let ray = Ray::new(ball.centre - unit * far + n * pass, unit * speed);
+                        let Some((i0, i1)) = interval_chord(&ball, &ray) else {
+                            continue;
+                        };
+                        kept += 1;
+                        let (f0, f1) = ball
+                            .clip(&ray)
+                            .unwrap_or_else(|| panic!("far {far}, pass {pass}: chord dropped"));
+                        assert!(
+                            f0 <= i0 && i1 <= f1,
+                            "far {far}, pass {pass}: [{f0}, {f1}] misses [{i0}, {i1}]"
+                        );
+                        // Near the rim √ amplifies D's slack: √(u·W) of the distance scale.
+                        let scale = (far + 2.0) / speed;
+                        assert!(
+                            (i0 - f0) + (f1 - i1) <= 1e-7 * scale,
+                            "far {far}: [{f0}, {f1}] is much wider than [{i0}, {i1}]"
+                        );
                     }
                 }
             }
         }
-        assert!(kept > 600, "{kept}");
+        assert!(kept > 900, "{kept}");
     }
 
     #[test]
