@@ -41,16 +41,22 @@ pub trait Atom {
     fn deficit<T: Real>(&self, threshold: f64, q: T) -> T {
         T::cst(threshold) - self.term(q)
     }
+    /// Whether [`Atom::deficit`] is a rearrangement worth choosing an atom for; families with
+    /// the plain difference leave it false and skip the search for the dominant atom.
+    const OWN_DEFICIT: bool = false;
     /// How large the term is at squared distance `q`, on any monotone scale: the atom with the
-    /// largest is the one whose [`Atom::deficit`] is taken. Constant by default (then the
-    /// first atom is chosen, which changes nothing for a family with the plain deficit).
+    /// largest is the one whose [`Atom::deficit`] is taken (when [`Atom::OWN_DEFICIT`]).
     fn dominance(&self, _q: f64) -> f64 {
         0.0
     }
 }
 
-/// The atom whose term is largest near `x` (see [`Atom::dominance`]); ties go to the first.
+/// The atom whose term is largest near `x` (see [`Atom::dominance`]); ties go to the first,
+/// and so does every family without a deficit of its own, without a search.
 fn dominant<A: Atom>(atoms: &[A], x: DVec3) -> usize {
+    if !A::OWN_DEFICIT {
+        return 0;
+    }
     let mut best = (0, f64::NEG_INFINITY);
     for (i, a) in atoms.iter().enumerate() {
         let d = a.dominance((x - a.centre()).length_squared());

@@ -119,6 +119,7 @@ impl Atom for BlinnAtom {
         debug_assert_eq!(threshold, self.threshold);
         -(self.exponent(r2).exp_m1() * threshold)
     }
+    const OWN_DEFICIT: bool = true;
     fn dominance(&self, r2: f64) -> f64 {
         self.exponent(r2)
     }

@@ -72,7 +72,7 @@ pub struct PowerSum {
     h_peak: f64,
     /// Where h' is least ((k + 1) / (k − 1), or ∞ for k ≤ 1) and its value there.
     trough: f64,
-    dh_trough: f64,
+    dh_trough: (f64, f64),
 }
 
 /// A range of distances in units of d, with the ranges of their slope.
@@ -129,13 +129,13 @@ impl PowerSum {
             peak: f64::INFINITY,
             h_peak: f64::INFINITY,
             trough: f64::INFINITY,
-            dh_trough: f64::NEG_INFINITY,
+            dh_trough: (f64::NEG_INFINITY, 0.0),
         };
         if k > 1.0 {
             g.peak = k / (k - 1.0);
             g.h_peak = g.h_unit(g.peak);
             g.trough = (k + 1.0) / (k - 1.0);
-            g.dh_trough = g.dh_unit(g.trough).0;
+            g.dh_trough = g.dh_unit(g.trough);
         }
         Some(g)
     }
@@ -280,8 +280,7 @@ impl PowerSum {
         let (mut d_min, d_max) = (da.min(db), da.max(db));
         let mut abs_min = abs;
         if lo < self.trough && self.trough < hi {
-            d_min = self.dh_trough;
-            abs_min = abs_min.max(self.dh_unit(self.trough).1);
+            (d_min, abs_min) = (self.dh_trough.0, abs_min.max(self.dh_trough.1));
         }
         (
             (self.widen_down(h_min, 0.0), self.widen_up(h_max, 0.0)),
