@@ -159,32 +159,4 @@ pub trait Field: Send + Sync {
     /// ulps), never of the scene's extent, so that a far-away point or object does not coarsen
     /// them, and so that a model scaled by 2^k renders the same picture.
     fn feature_size(&self) -> f64;
-
-    /// The *root function* the solver isolates: S = c·F for some c(x) > 0, so it has F's zero
-    /// set and F's sign, but may be much cheaper to enclose. F itself by default; see
-    /// [`crate::power_sum`] for the case that overrides it. Enclosure of S and S' over `t`.
-    fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
-        self.enclose(ray, t)
-    }
-
-    /// S and dS/dt at `t` (see [`Field::root_enclose`]).
-    fn root_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
-        self.value_along(ray, t)
-    }
-
-    /// S enclosed at the exact parameter `t` (see [`Field::root_enclose`]).
-    fn root_value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        self.value_enclosure(ray, t)
-    }
-
-    /// S at `x` (see [`Field::root_enclose`]): F's sign, for pictures that need only that.
-    fn root_value(&self, x: DVec3) -> f64 {
-        self.value(x)
-    }
-
-    /// ∇S at `x` (see [`Field::root_enclose`]). On the surface ∇S = c·∇F, since F = 0 there:
-    /// the same direction, so normals can be taken from whichever is cheaper.
-    fn root_gradient(&self, x: DVec3) -> DVec3 {
-        self.gradient(x)
-    }
 }

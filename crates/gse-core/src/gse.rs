@@ -176,41 +176,6 @@ impl Field for GseModel {
         self.size()
     }
 
-    fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
-        match self.power_sum() {
-            Some(g) => g.enclose(ray, t),
-            None => self.enclose(ray, t),
-        }
-    }
-
-    fn root_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
-        match self.power_sum() {
-            Some(g) => g.value_along(ray, t),
-            None => self.value_along(ray, t),
-        }
-    }
-
-    fn root_value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        match self.power_sum() {
-            Some(g) => g.value_enclosure(ray, t),
-            None => self.value_enclosure(ray, t),
-        }
-    }
-
-    fn root_value(&self, x: DVec3) -> f64 {
-        match self.power_sum() {
-            Some(g) => g.value(x),
-            None => self.value(x),
-        }
-    }
-
-    fn root_gradient(&self, x: DVec3) -> DVec3 {
-        match self.power_sum() {
-            Some(g) => g.gradient(x),
-            None => self.gradient(x),
-        }
-    }
-
     /// With every weight ≥ 0 and no bumps, the weighted average of the distances lies between
     /// the least and the greatest d_i over the points of positive weight, so the surface lies in
     /// the union of the balls B(p_i, d) of those points (SPEC §1); for `inverse-power` models
@@ -218,8 +183,8 @@ impl Field for GseModel {
     fn bounds(&self) -> Option<Bounds> {
         let pts = self.points();
         if self.weights_never_flip() {
-            if let Some(g) = self.power_sum() {
-                return Some(Bounds::new(crate::tight_balls::tight_balls(g)));
+            if let Some(g) = crate::engine::inverse_power_sum(self) {
+                return Some(Bounds::new(crate::tight_balls::tight_balls(&g)));
             }
             let balls = pts
                 .iter()

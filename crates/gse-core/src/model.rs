@@ -3,7 +3,6 @@
 //! there is no other way to build one, so nothing downstream re-checks.
 
 use crate::error::{ModelError, count, finite, finite_vec, length, negative, positive, within};
-use crate::power_sum::PowerSum;
 use glam::DVec3;
 
 /// The most gravity points one model may have: a limit that protects the machine (memory, and
@@ -216,8 +215,6 @@ pub struct GseModel {
     size: f64,
     shape: ShapeFn,
     bump: BumpFn,
-    /// The fast root function, for `inverse-power` without bumps (derived, kept in step).
-    power_sum: Option<Box<PowerSum>>,
 }
 
 impl GseModel {
@@ -256,20 +253,12 @@ impl GseModel {
                 ),
             ));
         }
-        let mut model = GseModel {
+        Ok(GseModel {
             points,
             size,
             shape,
             bump,
-            power_sum: None,
-        };
-        model.power_sum = PowerSum::of(&model).map(Box::new);
-        Ok(model)
-    }
-
-    /// The fast root function G = F / d_max^k, when the model has one.
-    pub fn power_sum(&self) -> Option<&PowerSum> {
-        self.power_sum.as_deref()
+        })
     }
 
     /// The gravity points.

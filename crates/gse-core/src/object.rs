@@ -99,19 +99,4 @@ impl Field for AnyField {
     fn feature_size(&self) -> f64 {
         dispatch!(self, m => m.feature_size())
     }
-    fn root_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
-        dispatch!(self, m => m.root_enclose(ray, t))
-    }
-    fn root_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
-        dispatch!(self, m => m.root_along(ray, t))
-    }
-    fn root_value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        dispatch!(self, m => m.root_value_enclosure(ray, t))
-    }
-    fn root_value(&self, x: DVec3) -> f64 {
-        dispatch!(self, m => m.root_value(x))
-    }
-    fn root_gradient(&self, x: DVec3) -> DVec3 {
-        dispatch!(self, m => m.root_gradient(x))
-    }
 }

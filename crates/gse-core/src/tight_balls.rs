@@ -1,7 +1,7 @@
 //! Tighter bounding balls for `inverse-power` models without bumps whose weights are all ≥ 0.
 //!
 //! Such a model's surface lies in the union of the balls B(p_i, d) (SPEC §1), but that union is
-//! loose: G = Σ_j φ_j h(d_j) (see [`crate::power_sum`]) is negative only where the terms of the
+//! loose: G = Σ_j φ_j h(d_j) (see [`crate::engine::InversePower`]) is negative only where the terms of the
 //! points near x outweigh the positive terms of all the others, so inside B(p_i, d) the surface
 //! keeps well clear of the boundary. Where balls overlap their union also merges into long
 //! chains, and every ray through a chain must be searched. Shrinking each radius to where the
@@ -21,11 +21,14 @@
 //! φ_i h(ρ'_i) = −θ L_i (θ < 1 leaves room for L_i to drop as the other radii shrink), checks
 //! them, and puts back the old radius of every i that fails — which only raises the other L_j,
 //! so the check is repeated until it holds for all. All of it is rounded outwards: distances
-//! between points in interval arithmetic, h by [`PowerSum::h_range`], sums widened by their
+//! between points in interval arithmetic, h by `TermSum::h_range`, sums widened by their
 //! rounding bound.
 
 use crate::bounds::Ball;
-use crate::power_sum::{PowerSum, U, sum_interval};
+use crate::engine::shapes::U;
+use crate::engine::{InversePower, TermSum, sum_interval};
+
+type PowerSum = TermSum<InversePower>;
 use gse_interval::Interval;
 
 /// How much of L_i a proposal may use up.

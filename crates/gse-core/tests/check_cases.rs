@@ -236,10 +236,11 @@ proptest! {
     #[test]
     fn the_root_gradient_points_along_the_gradient_on_the_surface(model in positive_inverse_power(), a in vec3(2.0), b in vec3(2.0)) {
         let field = AnyField::Gse(model);
+        let root = gse_core::RootFn::of(&field);
         for k in 0..64 {
             let (s0, s1) = (a.lerp(b, k as f64 / 64.0), a.lerp(b, (k + 1) as f64 / 64.0));
             if let Some(x) = root_between(&field, s0, s1) {
-                let (g, s) = (field.gradient(x), field.root_gradient(x));
+                let (g, s) = (field.gradient(x), root.gradient(x));
                 prop_assert!(g.normalize().dot(s.normalize()) > 1.0 - 1e-9,
                     "at {x}: gradient {g}, root gradient {s}");
             }
@@ -253,8 +254,9 @@ proptest! {
     /// Slices draw the root function's sign: it must be F's.
     #[test]
     fn the_root_value_has_the_sign_of_f(model in gse_model(), xs in prop::collection::vec(vec3(2.0), 32)) {
+        let root = gse_core::RootFn::of(&AnyField::Gse(model.clone()));
         for x in xs {
-            let (f, s) = (model.value(x), model.root_value(x));
+            let (f, s) = (model.value(x), root.value(x));
             // Far from the surface, where rounding cannot flip a sign.
             if f.abs() > 1e-9 * (1.0 + model.gradient(x).length()) {
                 prop_assert_eq!(f.signum(), s.signum(), "at {}: F = {}, S = {}", x, f, s);
@@ -273,9 +275,10 @@ fn the_root_function_is_not_nan_at_a_zero_weight_gravity_point() {
     ];
     let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
     let m = GseModel::new(pts, 0.4, shape, BumpFn::None).unwrap();
+    let root = gse_core::RootFn::of(&AnyField::Gse(m.clone()));
     // A zero weight contributes nothing, even where its own distance is 0.
-    assert!(m.root_value(at).is_finite(), "S = {}", m.root_value(at));
-    let g = m.root_gradient(at);
+    assert!(root.value(at).is_finite(), "S = {}", root.value(at));
+    let g = root.gradient(at);
     assert!(g.is_finite() && g.length() > 0.0, "∇S = {g}");
-    assert_eq!(m.root_value(at).signum(), m.value(at).signum());
+    assert_eq!(root.value(at).signum(), m.value(at).signum());
 }

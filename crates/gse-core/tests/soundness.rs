@@ -83,7 +83,7 @@ fn check(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestC
 }
 
 /// G = Σ φ_i s_i^-k (s_i − 1), s_i = d_i / d, at the exact parameter `s`, computed
-/// independently of `PowerSum` in `Dual<Interval>`.
+/// independently of the engine in `Dual<Interval>`.
 fn power_sum_at(
     m: &gse_core::GseModel,
     ray: &gse_core::Ray,
@@ -108,17 +108,18 @@ fn check_root(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), 
     let AnyField::Gse(m) = field else {
         return Ok(());
     };
-    if m.power_sum().is_none() {
+    let root = gse_core::RootFn::of(field);
+    if root.kind() != gse_core::RootKind::Terms("inverse-power") {
         return Ok(());
     }
-    let e = field.root_enclose(ray, t);
+    let e = root.enclose(ray, t);
     for s in samples(t, 64) {
         let g = power_sum_at(m, ray, s);
         if g.v.is_empty() {
             continue;
         }
         holds("G", s, g.into(), e, t)?;
-        let at = field.root_value_enclosure(ray, s);
+        let at = root.value_enclosure(ray, s);
         prop_assert!(
             meets(g.v, at),
             "point G({s}): {} vs independent {}",
@@ -145,6 +146,46 @@ fn check_root(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), 
     Ok(())
 }
 
+/// Every kind's root function (random models, rays through their points): its segment
+/// enclosure meets its point enclosures, and its sign is F's wherever both are decided.
+fn check_any_root(field: &AnyField, ray: &gse_core::Ray, t: Interval) -> Result<(), TestCaseError> {
+    let root = gse_core::RootFn::of(field);
+    let e = root.enclose(ray, t);
+    prop_assert!(
+        !e.f.is_empty() && !e.df.is_empty(),
+        "empty root enclosure over {t}"
+    );
+    let sign = |x: Interval| {
+        if x.lo() > 0.0 {
+            1
+        } else if x.hi() < 0.0 {
+            -1
+        } else {
+            0
+        }
+    };
+    for s in samples(t, 64) {
+        let at = root.value_enclosure(ray, s);
+        let f = field.enclose_generic(ray, Interval::point(s)).f;
+        if f.is_empty() || at.is_empty() {
+            continue;
+        }
+        prop_assert!(
+            meets(at, e.f),
+            "{:?}: S({s}) ∈ {at} outside {} over {t}",
+            root.kind(),
+            e.f
+        );
+        let (sf, ss) = (sign(f), sign(at));
+        prop_assert!(
+            sf == 0 || ss == 0 || sf == ss,
+            "{:?}: F({s}) ∈ {f} but S ∈ {at}",
+            root.kind()
+        );
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(Config { cases: 600, failure_persistence: None, ..Config::default() })]
 
@@ -162,5 +203,6 @@ proptest! {
         let t = Interval::new(start, start + len).unwrap();
         check(&field, &ray, t)?;
         check_root(&field, &ray, t)?;
+        check_any_root(&field, &ray, t)?;
     }
 }

@@ -105,7 +105,7 @@ pub struct Renderer {
 impl Renderer {
     /// A renderer for `scene` with `options`.
     pub fn new(scene: &Scene, options: RenderOptions) -> Renderer {
-        let world = World::new(scene);
+        let world = World::for_solver(scene, options.solver);
         let solver = options.solver.build(world.scale(), options.work_cap);
         Renderer {
             camera: Camera::new(&scene.camera, options.width, options.height),

@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use gse_core::scene::Scene;
-use gse_core::{AnyField, Field};
+use gse_core::{AnyField, RootFn};
 
 /// The plane's normal axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -106,8 +106,8 @@ fn reach(f: &AnyField) -> f64 {
 /// has flipped sign, SPEC §1 and `spec/slices.py`). Only signs matter, so F's cheaper root
 /// function stands in for it; the weight sum is only computed where `may_flip` says it can be
 /// ≤ 0.
-fn classify(f: &AnyField, may_flip: bool, x: DVec3) -> (bool, bool, f64) {
-    let v = f.root_value(x);
+fn classify(f: &AnyField, root: &RootFn, may_flip: bool, x: DVec3) -> (bool, bool, f64) {
+    let v = root.value(x);
     match f {
         AnyField::Gse(m) if may_flip => {
             let sum = m.weight_sum(x);
@@ -125,6 +125,7 @@ pub fn draw(scene: &Scene, plane: &SlicePlane, size: u32) -> Vec<u8> {
         .iter()
         .map(|o| matches!(&o.field, AnyField::Gse(m) if !m.weights_never_flip()))
         .collect();
+    let roots: Vec<RootFn> = scene.objects.iter().map(|o| RootFn::of(&o.field)).collect();
     let mut sign = vec![0i8; n * n];
     let mut filled = vec![false; n * n];
     let mut negative_sum = vec![false; n * n];
@@ -134,8 +135,8 @@ pub fn draw(scene: &Scene, plane: &SlicePlane, size: u32) -> Vec<u8> {
             let k = j * n + i;
             // The first object whose value decides the pixel: union of objects.
             let mut s = 1i8;
-            for (o, &flips) in scene.objects.iter().zip(&may_flip) {
-                let (inside, flipped, v) = classify(&o.field, flips, x);
+            for ((o, root), &flips) in scene.objects.iter().zip(&roots).zip(&may_flip) {
+                let (inside, flipped, v) = classify(&o.field, root, flips, x);
                 filled[k] |= inside;
                 negative_sum[k] |= flipped;
                 s = s.min(if v < 0.0 { -1 } else { 1 });

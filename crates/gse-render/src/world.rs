@@ -2,10 +2,10 @@
 //! resolved once, and the one routine that finds where a ray first meets any object.
 
 use crate::counters::Counters;
-use crate::solver::{Query, Solver};
+use crate::solver::{Query, Solver, SolverKind};
 use glam::DVec3;
 use gse_core::scene::{Material, Scene};
-use gse_core::{AnyField, Ball, Bounds, Field, Ray};
+use gse_core::{AnyField, Ball, Bounds, Field, Ray, RootFn};
 use gse_interval::Interval;
 
 /// Where an object's surface is searched.
@@ -71,6 +71,8 @@ impl Region {
 pub struct WorldObject {
     /// The field.
     pub field: AnyField,
+    /// Its root function, chosen once (see [`RootFn`]).
+    pub root: RootFn,
     /// Where its surface is searched.
     pub region: Region,
     /// Its material.
@@ -96,13 +98,15 @@ pub struct World {
 }
 
 impl World {
-    /// Resolves each object's region and the world's extent (the ball holding every region).
+    /// Resolves each object's region, its root function and the world's extent (the ball
+    /// holding every region).
     pub fn new(scene: &Scene) -> World {
         let objects: Vec<WorldObject> = scene
             .objects
             .iter()
             .map(|o| WorldObject {
                 field: o.field.clone(),
+                root: RootFn::of(&o.field),
                 region: Region::of(&o.field),
                 material: scene.material_of(o).clone(),
             })
@@ -110,6 +114,28 @@ impl World {
         let balls = objects.iter().map(|o| o.region.enclosing_ball()).collect();
         let extent = Bounds::new(balls).enclosing_ball();
         World { objects, extent }
+    }
+
+    /// The world the certified reference searches: every object's F itself in the generic
+    /// `Dual<Interval>` enclosure ([`RootFn::reference`]), over the whole ray inside the
+    /// world's extent rather than inside its own clipped region, so that a fault in the
+    /// engine's enclosures or in an object's bounds shows as a difference from it.
+    pub fn reference(scene: &Scene) -> World {
+        let mut world = World::new(scene);
+        let whole = Region::Proven(Bounds::new(vec![world.extent]));
+        for o in &mut world.objects {
+            o.root = RootFn::reference(&o.field);
+            o.region = whole.clone();
+        }
+        world
+    }
+
+    /// The world `solver` searches: [`World::reference`] for the reference, else [`World::new`].
+    pub fn for_solver(scene: &Scene, solver: SolverKind) -> World {
+        match solver {
+            SolverKind::Reference => World::reference(scene),
+            _ => World::new(scene),
+        }
     }
 
     /// The objects.
@@ -147,7 +173,7 @@ impl World {
             if scratch.is_empty() {
                 continue;
             }
-            if let Some(root) = solver.find(&o.field, ray, scratch, query, c) {
+            if let Some(root) = solver.find(&o.root, ray, scratch, query, c) {
                 let hit = Hit {
                     t: root.t,
                     object: i,
@@ -167,7 +193,7 @@ impl World {
     /// The unit normal of object `i` at `x` (a surface point): ∇F/|∇F| turned towards `towards`
     /// (the viewer), taken from the root function's gradient, which has its direction there.
     pub fn normal(&self, i: usize, x: DVec3, towards: DVec3) -> DVec3 {
-        let g = self.objects[i].field.root_gradient(x);
+        let g = self.objects[i].root.gradient(x);
         let n = if g.length_squared() > 0.0 && g.is_finite() {
             g.normalize()
         } else {

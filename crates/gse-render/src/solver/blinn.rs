@@ -7,7 +7,7 @@
 
 use super::{Query, Resolution, Root, Solver, refine};
 use crate::counters::Counters;
-use gse_core::{AnyField, Field, Ray};
+use gse_core::{Ray, RootFn};
 use gse_interval::Interval;
 
 /// Blinn's solver.
@@ -29,7 +29,7 @@ impl BlinnSolver {
 impl Solver for BlinnSolver {
     fn find(
         &self,
-        field: &AnyField,
+        field: &RootFn,
         ray: &Ray,
         segments: &[Interval],
         _q: Query,
@@ -49,7 +49,7 @@ impl Solver for BlinnSolver {
             ts.sort_by(f64::total_cmp);
             let mut prev: Option<(f64, f64)> = None;
             for t in ts {
-                let (f, _) = field.root_along(ray, t);
+                let (f, _) = field.along(ray, t);
                 c.refinement_steps += 1;
                 if f <= 0.0 {
                     let t = match prev {

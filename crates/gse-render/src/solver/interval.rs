@@ -16,7 +16,7 @@
 
 use super::{Query, Resolution, Root, Solver, refine};
 use crate::counters::Counters;
-use gse_core::{AnyField, Field, Ray};
+use gse_core::{Ray, RootFn};
 use gse_interval::Interval;
 
 /// Segments deeper than this are accepted as tangent roots: 2^-96 of a segment is far below
@@ -70,7 +70,7 @@ impl IntervalSolver {
 
     fn isolate(
         &self,
-        field: &AnyField,
+        field: &RootFn,
         ray: &Ray,
         segment: Interval,
         res: (Resolution, Resolution),
@@ -93,7 +93,7 @@ impl IntervalSolver {
             }
             *work += 1;
             c.enclosures += 1;
-            let e = field.root_enclose(ray, t);
+            let e = field.enclose(ray, t);
             // An empty enclosure means F is undefined somewhere on T (a singular point, which
             // only a degenerate segment can be): treat it as undecided, never as "no root".
             if !e.f.is_empty() && !e.f.contains(0.0) {
@@ -123,7 +123,7 @@ impl IntervalSolver {
     /// On a segment where F is monotone: the root, if the ends' signs differ.
     fn monotone(
         &self,
-        field: &AnyField,
+        field: &RootFn,
         ray: &Ray,
         t: Interval,
         res: Resolution,
@@ -131,10 +131,7 @@ impl IntervalSolver {
         c: &mut Counters,
     ) -> Ends {
         let (a, b) = (t.lo(), t.hi());
-        let (ea, eb) = (
-            field.root_value_enclosure(ray, a),
-            field.root_value_enclosure(ray, b),
-        );
+        let (ea, eb) = (field.value_enclosure(ray, a), field.value_enclosure(ray, b));
         if ea.is_empty() || eb.is_empty() {
             return Ends::Undecided;
         }
@@ -159,8 +156,8 @@ impl IntervalSolver {
             (0, _) => at(a),
             (_, 0) => at(b),
             (sa, sb) if sa != sb => {
-                let (fa, _) = field.root_along(ray, a);
-                let (fb, _) = field.root_along(ray, b);
+                let (fa, _) = field.along(ray, a);
+                let (fb, _) = field.along(ray, b);
                 let budget = self.work_cap.saturating_sub(*work);
                 let before = c.refinement_steps;
                 let t = refine(field, ray, (a, fa), (b, fb), res, budget, c);
@@ -200,7 +197,7 @@ fn split(t: Interval, floor: f64) -> (Interval, Interval) {
 impl Solver for IntervalSolver {
     fn find(
         &self,
-        field: &AnyField,
+        field: &RootFn,
         ray: &Ray,
         segments: &[Interval],
         _query: Query,
@@ -223,18 +220,21 @@ impl Solver for IntervalSolver {
 mod tests {
     use super::*;
     use glam::DVec3;
-    use gse_core::{BumpFn, GravityPoint, GseModel, Ripple, ShapeFamily, ShapeFn};
+    use gse_core::{AnyField, BumpFn, GravityPoint, GseModel, Ripple, ShapeFamily, ShapeFn};
 
-    /// A blob around the origin, with a far point and a faint ripple so that F goes through
-    /// the generic formula, whose value exactly at a gravity point is empty (d_max / 0).
-    fn blob() -> AnyField {
+    /// A blob around the origin with a far point and a faint ripple, searched through F's
+    /// generic formula (the reference root function), whose value exactly at a gravity point
+    /// is empty (d_max / 0).
+    fn blob() -> RootFn {
         let pts = vec![
             GravityPoint::new(DVec3::ZERO, 1.0).unwrap(),
             GravityPoint::new(DVec3::new(100.0, 0.0, 0.0), 1e-6).unwrap(),
         ];
         let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
         let faint = BumpFn::Ripple(Ripple::new(1e-9, 1.0, 0.0).unwrap());
-        AnyField::Gse(GseModel::new(pts, 0.4, shape, faint).unwrap())
+        RootFn::reference(&AnyField::Gse(
+            GseModel::new(pts, 0.4, shape, faint).unwrap(),
+        ))
     }
 
     #[test]
@@ -242,7 +242,7 @@ mod tests {
         let field = blob();
         // The ray passes exactly through the gravity point at t = 2.
         let ray = Ray::new(DVec3::new(-2.0, 0.0, 0.0), DVec3::X);
-        let at = field.root_value_enclosure(&ray, 2.0);
+        let at = field.value_enclosure(&ray, 2.0);
         assert!(at.is_empty(), "{at}");
         let solver = IntervalSolver::new(1e-7, 1_000_000);
         let res = Resolution::new(&field, &ray, solver.refine_tolerance);

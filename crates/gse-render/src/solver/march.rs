@@ -8,7 +8,7 @@
 
 use super::{Query, Root, Solver};
 use crate::counters::Counters;
-use gse_core::{AnyField, Field, Ray};
+use gse_core::{Ray, RootFn};
 use gse_interval::Interval;
 
 /// The most samples one segment gets.
@@ -31,7 +31,7 @@ impl MarchSolver {
 impl Solver for MarchSolver {
     fn find(
         &self,
-        field: &AnyField,
+        field: &RootFn,
         ray: &Ray,
         segments: &[Interval],
         _q: Query,
@@ -40,7 +40,7 @@ impl Solver for MarchSolver {
         let start = c.refinement_steps;
         let eval = |t: f64, c: &mut Counters| {
             c.refinement_steps += 1;
-            field.root_along(ray, t).0
+            field.along(ray, t).0
         };
         for s in segments {
             let (mut a, b) = (s.lo(), s.hi());

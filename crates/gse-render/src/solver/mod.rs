@@ -34,7 +34,7 @@ pub use march::MarchSolver;
 pub use refine::refine;
 
 use crate::counters::Counters;
-use gse_core::{AnyField, Ray};
+use gse_core::{Ray, RootFn};
 use gse_interval::Interval;
 use std::fmt;
 use std::str::FromStr;
@@ -66,7 +66,7 @@ pub trait Solver: Send + Sync {
     /// disjoint): the first one for [`Query::First`], any one for [`Query::Any`].
     fn find(
         &self,
-        field: &AnyField,
+        field: &RootFn,
         ray: &Ray,
         segments: &[Interval],
         query: Query,
@@ -90,8 +90,7 @@ const ULP_FLOOR: f64 = 8.0 * f64::EPSILON;
 
 impl Resolution {
     /// `fraction` of `field`'s feature size along `ray`.
-    pub fn new(field: &AnyField, ray: &Ray, fraction: f64) -> Resolution {
-        use gse_core::Field;
+    pub fn new(field: &RootFn, ray: &Ray, fraction: f64) -> Resolution {
         let speed = ray.dir.length();
         Resolution {
             length: fraction * field.feature_size() / speed,

@@ -3,7 +3,7 @@
 
 use super::Resolution;
 use crate::counters::Counters;
-use gse_core::{AnyField, Field, Ray};
+use gse_core::{Ray, RootFn};
 
 /// The most steps refinement takes; Newton converges in a handful, Illinois superlinearly, so
 /// this only bounds a pathological bracket.
@@ -17,7 +17,7 @@ const MAX_STEPS: u64 = 100;
 /// or does not at least halve |F|, is replaced by an Illinois step (regula falsi that halves the
 /// stale end's value when the same end is kept twice, so the bracket keeps shrinking).
 pub fn refine(
-    field: &AnyField,
+    field: &RootFn,
     ray: &Ray,
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),
@@ -44,7 +44,7 @@ pub fn refine(
         if b - a <= tolerance {
             break;
         }
-        let (f, df) = field.root_along(ray, t);
+        let (f, df) = field.along(ray, t);
         counters.refinement_steps += 1;
         if f == 0.0 {
             return t;

@@ -1,0 +1,274 @@
+//! The enclosure engine: one fast, sound root function for every field made of per-point terms.
+//!
+//! Every field family GSE renders is, up to a positive factor, a sum of one term per gravity
+//! point or atom, each a function of one distance:
+//!
+//! | field | root function S (S = c·F, c > 0) | term shape |
+//! |---|---|---|
+//! | GSE `inverse-power` k, no bumps | F / (d_max^k d^(1−k)) = Σ φ_i h(d_i/d) | [`InversePower`] |
+//! | GSE `constant`, no bumps; any one-point model | F / d = Σ φ_i (d_i/d − 1) | [`Linear`] |
+//! | Blinn | F / T = 1 − Σ e^{B_i (r_i²/R_i² − 1)} | [`BlinnTerm`] |
+//! | Wyvill | F = T − Σ s_i C(r_i²/R_i²) | [`WyvillTerm`] |
+//!
+//! A family states its term's facts once, as a [`TermShape`]: where h and h' are monotone and
+//! where they peak, hence their exact ranges over a range of the argument, in plain f64 with
+//! outward rounding bounds derived in [`shapes`]. [`TermSum`] does the rest for all of them —
+//! the argument's range over a region (a ray segment; an axis-aligned box for meshing and tile
+//! culling), the sum, its rounding, the mean-value form — in a few flops per term where the
+//! generic `Dual<Interval>` formula takes dozens of directed-rounding interval operations.
+//!
+//! [`RootFn`] chooses an object's root function once, when it is built: the engine's sum when
+//! the family has a shape, else F itself through the field's own enclosure (the GSE families
+//! whose terms depend on d_max — `exponential`, `gaussian` — and bumps, until they get
+//! two-argument shapes). The model types know nothing of the engine; the engine reads them.
+//! [`RootFn::reference`] is the independent second opinion: F itself in the generic
+//! `Dual<Interval>` enclosure, sharing no code with the engine.
+
+mod gse_sum;
+pub mod shape;
+pub mod shapes;
+mod sum;
+mod wide;
+
+pub use gse_sum::GseSum;
+pub use shape::{Arg, Span, TermShape};
+pub use shapes::{BlinnTerm, InversePower, Linear, WyvillTerm};
+pub(crate) use sum::sum_interval;
+pub use sum::{Term, TermSum};
+
+use crate::field::{Enclosure, Field};
+use crate::model::{BumpFn, GseModel, ShapeFamily};
+use crate::object::AnyField;
+use crate::ray::Ray;
+use crate::{BlinnBlobs, SoftObjects};
+use glam::DVec3;
+use gse_interval::Interval;
+
+/// An object's root function, chosen once (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RootFn {
+    kind: Kind,
+    feature_size: f64,
+    centres: Vec<DVec3>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Kind {
+    InversePower(TermSum<InversePower>),
+    Linear(TermSum<Linear>),
+    Blinn(TermSum<BlinnTerm>),
+    Wyvill(TermSum<WyvillTerm>),
+    Gse(GseSum),
+    /// F itself, through the field's tightest enclosure.
+    Field(AnyField),
+    /// F itself, through the generic `Dual<Interval>` enclosure.
+    Reference(AnyField),
+}
+
+/// How a root function is computed, as `gse check` reports it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RootKind {
+    /// The engine's term sum, with this shape.
+    Terms(&'static str),
+    /// F itself, through the field's own enclosure.
+    Field,
+    /// F itself, through the generic `Dual<Interval>` enclosure (the reference).
+    Reference,
+}
+
+impl RootFn {
+    /// The fastest sound root function of `field`.
+    pub fn of(field: &AnyField) -> RootFn {
+        let kind = match field {
+            AnyField::Gse(m) => gse_terms(m).unwrap_or_else(|| Kind::Field(field.clone())),
+            AnyField::Blinn(m) => Kind::Blinn(blinn_terms(m)),
+            AnyField::Soft(m) => Kind::Wyvill(wyvill_terms(m)),
+        };
+        RootFn::with(kind, field)
+    }
+
+    /// F itself in the generic `Dual<Interval>` enclosure: shares no code with the engine or
+    /// with the tightened enclosures, so a reference search with it is an independent check.
+    pub fn reference(field: &AnyField) -> RootFn {
+        RootFn::with(Kind::Reference(field.clone()), field)
+    }
+
+    fn with(kind: Kind, field: &AnyField) -> RootFn {
+        RootFn {
+            kind,
+            feature_size: field.feature_size(),
+            centres: field.centres(),
+        }
+    }
+
+    /// How this root function is computed.
+    pub fn kind(&self) -> RootKind {
+        match &self.kind {
+            Kind::InversePower(_) => RootKind::Terms("inverse-power"),
+            Kind::Linear(_) => RootKind::Terms("linear"),
+            Kind::Blinn(_) => RootKind::Terms("blinn"),
+            Kind::Wyvill(_) => RootKind::Terms("wyvill"),
+            Kind::Gse(_) => RootKind::Terms("gse"),
+            Kind::Field(_) => RootKind::Field,
+            Kind::Reference(_) => RootKind::Reference,
+        }
+    }
+
+    /// The field's feature size (see [`Field::feature_size`]).
+    pub fn feature_size(&self) -> f64 {
+        self.feature_size
+    }
+
+    /// The field's gravity points or atom centres.
+    pub fn centres(&self) -> &[DVec3] {
+        &self.centres
+    }
+
+    /// Encloses S and S' over the segment `t` of `ray`.
+    pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        match &self.kind {
+            Kind::InversePower(s) => s.enclose(ray, t),
+            Kind::Linear(s) => s.enclose(ray, t),
+            Kind::Blinn(s) => s.enclose(ray, t),
+            Kind::Wyvill(s) => s.enclose(ray, t),
+            Kind::Gse(s) => s.enclose(ray, t),
+            Kind::Field(f) => f.enclose(ray, t),
+            Kind::Reference(f) => f.enclose_generic(ray, t),
+        }
+    }
+
+    /// S and dS/dt at `t` (plain f64: what refinement steps on).
+    pub fn along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        match &self.kind {
+            Kind::InversePower(s) => s.value_along(ray, t),
+            Kind::Linear(s) => s.value_along(ray, t),
+            Kind::Blinn(s) => s.value_along(ray, t),
+            Kind::Wyvill(s) => s.value_along(ray, t),
+            Kind::Gse(s) => s.value_along(ray, t),
+            Kind::Field(f) | Kind::Reference(f) => f.value_along(ray, t),
+        }
+    }
+
+    /// S enclosed at the exact parameter `t`: certifies a segment end's sign.
+    pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        match &self.kind {
+            Kind::InversePower(s) => s.value_enclosure(ray, t),
+            Kind::Linear(s) => s.value_enclosure(ray, t),
+            Kind::Blinn(s) => s.value_enclosure(ray, t),
+            Kind::Wyvill(s) => s.value_enclosure(ray, t),
+            Kind::Gse(s) => s.value_enclosure(ray, t),
+            Kind::Field(f) | Kind::Reference(f) => f.value_enclosure(ray, t),
+        }
+    }
+
+    /// S enclosed over the axis-aligned box [lo, hi], where the engine handles the family;
+    /// `None` for F itself (the field has no box enclosure of its own yet).
+    pub fn enclose_cell(&self, lo: DVec3, hi: DVec3) -> Option<Interval> {
+        match &self.kind {
+            Kind::InversePower(s) => Some(s.enclose_cell(lo, hi)),
+            Kind::Linear(s) => Some(s.enclose_cell(lo, hi)),
+            Kind::Blinn(s) => Some(s.enclose_cell(lo, hi)),
+            Kind::Wyvill(s) => Some(s.enclose_cell(lo, hi)),
+            Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
+        }
+    }
+
+    /// S at `x`: F's sign, for pictures that need only that.
+    pub fn value(&self, x: DVec3) -> f64 {
+        match &self.kind {
+            Kind::InversePower(s) => s.value(x),
+            Kind::Linear(s) => s.value(x),
+            Kind::Blinn(s) => s.value(x),
+            Kind::Wyvill(s) => s.value(x),
+            Kind::Gse(s) => s.value(x),
+            Kind::Field(f) | Kind::Reference(f) => f.value(x),
+        }
+    }
+
+    /// ∇S at `x`. On the surface ∇S = c·∇F (F = 0 there): the same direction, so normals can
+    /// be taken from it.
+    pub fn gradient(&self, x: DVec3) -> DVec3 {
+        match &self.kind {
+            Kind::InversePower(s) => s.gradient(x),
+            Kind::Linear(s) => s.gradient(x),
+            Kind::Blinn(s) => s.gradient(x),
+            Kind::Wyvill(s) => s.gradient(x),
+            Kind::Gse(s) => s.gradient(x),
+            Kind::Field(f) | Kind::Reference(f) => f.gradient(x),
+        }
+    }
+}
+
+/// The term sum of a GSE model whose family has a shape; `None` otherwise. Zero-weight points
+/// are left out (d_max, which counts every point, is only in the positive factor), which keeps
+/// 0 · h(0) = NaN out of every sum.
+fn gse_terms(m: &GseModel) -> Option<Kind> {
+    if m.bump() != BumpFn::None {
+        return GseSum::of(m).map(Kind::Gse);
+    }
+    let terms = |param: ()| {
+        m.points()
+            .iter()
+            .filter(|p| p.weight() != 0.0)
+            .map(move |p| Term {
+                centre: p.position(),
+                weight: p.weight(),
+                unit: m.size(),
+                param,
+            })
+    };
+    let one_point = m.points().len() == 1;
+    match m.shape().family() {
+        // One point: d_max = d_0, f = 1 for every family (SPEC §1).
+        _ if one_point => Some(Kind::Linear(TermSum::new(Linear, 0.0, terms(())))),
+        ShapeFamily::Constant => Some(Kind::Linear(TermSum::new(Linear, 0.0, terms(())))),
+        ShapeFamily::InversePower => Some(Kind::InversePower(inverse_power_sum(m)?)),
+        ShapeFamily::Exponential | ShapeFamily::Gaussian => GseSum::of(m).map(Kind::Gse),
+    }
+}
+
+/// The `inverse-power` term sum G of a model without bumps (also what [`crate::tight_balls`]
+/// proves its radii with).
+pub(crate) fn inverse_power_sum(m: &GseModel) -> Option<TermSum<InversePower>> {
+    let k = m.shape().param()?;
+    if m.shape().family() != ShapeFamily::InversePower || m.bump() != BumpFn::None {
+        return None;
+    }
+    let terms = m
+        .points()
+        .iter()
+        .filter(|p| p.weight() != 0.0)
+        .map(|p| Term {
+            centre: p.position(),
+            weight: p.weight(),
+            unit: m.size(),
+            param: (),
+        });
+    Some(TermSum::new(InversePower::new(k), 0.0, terms))
+}
+
+/// Blinn's F / T = 1 − Σ e^{B_i (r_i²/R_i² − 1)}.
+fn blinn_terms(m: &BlinnBlobs) -> TermSum<BlinnTerm> {
+    let terms = m.atoms().iter().map(|a| Term {
+        centre: a.centre_pos(),
+        weight: -1.0,
+        unit: a.radius() * a.radius(),
+        param: a.blobbiness(),
+    });
+    TermSum::new(BlinnTerm, 1.0, terms)
+}
+
+/// Wyvill's F = T − Σ s_i C(r_i²/R_i²); atoms of strength 0 add nothing.
+fn wyvill_terms(m: &SoftObjects) -> TermSum<WyvillTerm> {
+    let terms = m
+        .atoms()
+        .iter()
+        .filter(|a| a.strength() != 0.0)
+        .map(|a| Term {
+            centre: a.centre_pos(),
+            weight: -a.strength(),
+            unit: a.radius() * a.radius(),
+            param: (),
+        });
+    TermSum::new(WyvillTerm, m.threshold(), terms)
+}

@@ -1,0 +1,125 @@
+//! What a field family declares about its term, once: the [`TermShape`] trait.
+//!
+//! A field the engine handles is `offset + Σ_i w_i · h(s_i)`, where s_i is point i's distance
+//! (or squared distance) in the point's own unit and h is the family's *term shape*. The
+//! shape states h's facts: its value and slope at a point, and — from where h and h' are
+//! monotone and where they peak — the exact ranges of h and h' over a range of s, rounded
+//! outward. Everything else (distances, units, weights, sums, their rounding, the region the
+//! enclosure is over) is the engine's, and the same for every family.
+
+use std::fmt::Debug;
+
+/// A range [lo, hi] of f64 bounds (either may be infinite), rounded outward by whoever built it.
+pub type Span = (f64, f64);
+
+/// What a term is a function of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arg {
+    /// s = |x − p| / unit (GSE gravity points: unit = d).
+    Distance,
+    /// s = |x − c|² / unit (blob atoms: unit = R_i², so s is Wyvill's q and Blinn's r²/R²).
+    SquaredDistance,
+}
+
+/// One family's term h(s): its facts, written once. See the module docs.
+///
+/// Implementations must make [`TermShape::ranges`] and [`TermShape::value_range`] hold the
+/// exact h and h' of every real s in [lo, hi] (lo ≤ hi, lo ≥ 0, hi may be +∞), whatever the
+/// rounding; the engine's conformance suite checks them against interval arithmetic.
+pub trait TermShape: Clone + Debug + PartialEq + Send + Sync {
+    /// A per-term parameter (Blinn's blobbiness), or `()` where the family has none.
+    type Param: Copy + Debug + PartialEq + Send + Sync;
+
+    /// What s is.
+    const ARG: Arg;
+
+    /// h(s) and h'(s) in plain f64 (root refinement, normals, slices).
+    fn at(&self, p: Self::Param, s: f64) -> (f64, f64);
+
+    /// The ranges of h and h' over [lo, hi], rounded outward.
+    fn ranges(&self, p: Self::Param, lo: f64, hi: f64) -> (Span, Span);
+
+    /// The range of h alone over [lo, hi], rounded outward (point enclosures).
+    fn value_range(&self, p: Self::Param, lo: f64, hi: f64) -> Span {
+        self.ranges(p, lo, hi).0
+    }
+
+    /// The argument beyond which the term is only its [`TermShape::tail`]: culled without
+    /// evaluating h. +∞ where there is no such argument.
+    fn cutoff(&self, _p: Self::Param) -> f64 {
+        f64::INFINITY
+    }
+
+    /// Ranges of h and h' that hold for every s ≥ [`TermShape::cutoff`].
+    fn tail(&self, _p: Self::Param) -> (Span, Span) {
+        (
+            (f64::NEG_INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::INFINITY),
+        )
+    }
+
+    /// Whether the family has a cancellation-free complement 1 − h (Blinn: −expm1). Then the
+    /// engine writes `1 − h_j − Σ_{i≠j} h_i` for the largest term j, so a term nearly equal to
+    /// the offset 1 keeps its sign (blobbiness near 0).
+    const COMPLEMENT: bool = false;
+
+    /// 1 − h(s) and its slope −h'(s), in f64 (only called when [`TermShape::COMPLEMENT`]).
+    fn complement_at(&self, p: Self::Param, s: f64) -> (f64, f64) {
+        let (h, dh) = self.at(p, s);
+        (1.0 - h, -dh)
+    }
+
+    /// Ranges of 1 − h and −h' over [lo, hi], rounded outward (only when
+    /// [`TermShape::COMPLEMENT`]).
+    fn complement_ranges(&self, p: Self::Param, lo: f64, hi: f64) -> (Span, Span) {
+        let ((h_lo, h_hi), (d_lo, d_hi)) = self.ranges(p, lo, hi);
+        let one_minus = |x: f64, up: bool| widen(1.0 - x, up);
+        (
+            (one_minus(h_hi, false), one_minus(h_lo, true)),
+            (-d_hi, -d_lo),
+        )
+    }
+}
+
+/// `x`, a round-to-nearest result, moved outward past the exact value it was rounded from.
+///
+/// The exact z and its rounding y satisfy |y − z| ≤ u|y|/(1 − u) while normal and ≤ η/2 once
+/// subnormal (u = 2⁻⁵³, η = 2⁻¹⁰⁷⁴). With e = fl(3u|y|) + η, fl(y − e) ≤ y − e + u|y − e|
+/// ≤ y − 3u|y|(1 − u) − η + u|y|(1 + 3u) + uη < y − u|y|/(1 − u) − η/2 ≤ z, and likewise
+/// upward. (An ulp step by `next_down` would do too, at several times the instructions.) An
+/// overflowed bound is brought back to the largest finite number on the safe side, so that
+/// [+∞, +∞] never stands for a huge finite value.
+#[inline]
+pub fn widen(x: f64, up: bool) -> f64 {
+    if !x.is_finite() {
+        return match (x == f64::INFINITY, x == f64::NEG_INFINITY, up) {
+            (true, _, false) => f64::MAX,
+            (_, true, true) => -f64::MAX,
+            _ => x,
+        };
+    }
+    let e = x.abs() * (3.0 * U) + ETA;
+    if up { x + e } else { x - e }
+}
+
+/// `x` widened by a relative error `rel` and an absolute one `abs` (both ≥ 0), down or up.
+///
+/// The widening's own roundings: with e = rel·|x| + abs exact, the computed
+/// ẽ = fl((fl(rel·|x|) + abs)·(1 + 8u) + 4u·|x| + η) is at least e(1 + 8u)(1 − 3u) + 4u|x|(1 − 2u),
+/// and fl(x − ẽ) ≤ x − ẽ + u(|x| + ẽ). That is ≤ x − e once 8u·e ≥ 3u·e + u·ẽ + (tiny) and
+/// 4u|x| ≥ u|x| (plus tiny): both hold with room to spare; η covers an underflowed product.
+/// An infinite bound is brought back as in [`widen`].
+#[inline]
+pub fn widen_by(x: f64, rel: f64, abs: f64, up: bool) -> f64 {
+    if !x.is_finite() {
+        return widen(x, up);
+    }
+    let a = x.abs();
+    let e = (rel * a + abs) * (1.0 + 8.0 * U) + 4.0 * U * a + ETA;
+    if up { x + e } else { x - e }
+}
+
+/// The unit roundoff, 2⁻⁵³.
+const U: f64 = f64::EPSILON * 0.5;
+/// The smallest subnormal.
+const ETA: f64 = f64::from_bits(1);

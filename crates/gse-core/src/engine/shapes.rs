@@ -1,0 +1,630 @@
+//! The term shapes of every family the engine runs: each family's facts in one place.
+//!
+//! | shape | family | h(s) | argument | monotone pieces |
+//! |---|---|---|---|---|
+//! | [`InversePower`] | `inverse-power` k, no bumps | s^-k (s − 1) | d_i / d | h peaks at k/(k−1), h' is least at (k+1)/(k−1) |
+//! | [`Linear`] | `constant`, no bumps (and any one-point model) | s − 1 | d_i / d | h increasing, h' = 1 |
+//! | [`BlinnTerm`] | Blinn's molecules | e^{B (s − 1)} | r² / R² | h decreasing, h' = B h increasing |
+//! | [`WyvillTerm`] | Wyvill's soft objects | C(min(s, 1)) | r² / R² | C decreasing on [0, 1], C' increasing (C'' = (34 − 24q)/9 > 0) |
+//!
+//! Each range is the hull of h (or h') at the ends of [lo, hi] and at the interior extremum
+//! when there is one: exact up to rounding, because between those points the function is
+//! monotone. Rounding is bounded per shape below; the bounds are held by the conformance suite
+//! (`tests/engine_conformance.rs`) against interval arithmetic at the dangerous arguments.
+//!
+//! **Rounding.** u = 2⁻⁵³; L = [`LIBM_ULPS`] bounds libm's exp and expm1 — *by measurement*
+//! (`gse-interval`'s `libm_margin` test), not by proof: glibc documents its errors, it does not
+//! prove them, and no well-kept crate offers a correctly rounded exp for f64 on stable Rust.
+//! - `Linear`: fl(s − 1) is one rounding, one ulp outward.
+//! - `InversePower`: see [`InversePower`]; derived in its docs, relative except near s*.
+//! - `BlinnTerm`: x = fl(B · fl(s − 1)) is within 2u|x|(1 + 2u) + 2⁻¹⁰⁷⁴ of B(s − 1) (two
+//!   roundings). e^x moves by the factor e^{±δ} under a change δ of x, and libm adds L ulps
+//!   (≤ 2Lu relative while normal, L·2⁻¹⁰⁷⁴ once subnormal). For −expm1(x) the change is
+//!   e^x·δ against |expm1(x)| ≥ |x|/(1 + |x|)·e^{min(x,0)}, which for δ = 3u|x| is at most
+//!   3u(1 + max(x, 0)) relative. Both are inside ε(x) = (4(1 + |x|) + 2L + 4)u relative plus
+//!   (L + 2)·2⁻¹⁰⁷⁴ absolute, applied to each bound, then one ulp outward for the widening's own
+//!   rounding. h' = B·h is one more rounding, one ulp outward.
+//! - `WyvillTerm`: with q exact, (1 − q) is one rounding (exact for q ≥ ½), its square two,
+//!   9 − 4q one (4q is exact, and 9 − 4q ≥ 5 cannot cancel), the product and the division by 9
+//!   one each: C within 7u relative; C' = (1 − q)(12q − 22)/9 within 6u (12q − 22 ∈ [−22, −10]
+//!   cannot cancel). Both are widened by 8u relative and 2⁻¹⁰⁷⁴ absolute, then one ulp.
+
+use super::shape::{Arg, Span, TermShape, widen, widen_by};
+use gse_interval::LIBM_ULPS;
+
+/// The unit roundoff, 2⁻⁵³.
+pub(crate) const U: f64 = f64::EPSILON * 0.5;
+/// The smallest subnormal: the absolute error of a rounding that underflows.
+const ETA: f64 = f64::from_bits(1);
+
+/// `inverse-power` without bumps: h(s) = s^-k (s − 1), in units of d.
+///
+/// F = d_max^k d^(1−k) · Σ φ_i h(d_i / d), and d_max^k d^(1−k) > 0: the positive factor is
+/// divided out. h' = s^(−k−1) ((1 − k) s + k) vanishes only at s* = k / (k − 1) (for k > 1),
+/// and h'' = k s^(−k−2) ((k − 1) s − (k + 1)) only at s** = (k + 1) / (k − 1).
+///
+/// Rounding (u = 2⁻⁵³), for an exact argument s:
+/// - the power r^n = s^-n is formed from r = 1/s (one rounding, amplified n times) by at most
+///   2 log₂ n products, so its relative error is at most (n + 2 log₂ n + 1)u; it is formed as a
+///   power *of 1/s*, so that where s^-n overflows it is +∞ and where it underflows it is 0,
+///   never 0 where the true value is huge (which 1 / s^n would give). Non-integer k goes
+///   through libm's pow (within 1 ulp). (s − 1) adds one rounding. `term_err` is twice the sum;
+/// - the linear factor L = (1 − k) s + k of h' cancels near s*, so its error is not relative:
+///   with c = fl(1 − k) (error ≤ u|1 − k|), the product c·s and the sum each rounded once,
+///   |fl(L) − L| ≤ u|fl(L)|(1 + u) + (2u + u²)|1 − k| s. The relative part is inside the term
+///   widening; the *absolute* part is added to every h' bound as 3u·|1 − k|·s·s^(−k−1) (with
+///   room for the power's own error).
+#[derive(Clone, Debug, PartialEq)]
+pub struct InversePower {
+    k: f64,
+    /// k as an integer when it is one (then powers are products, and faster).
+    k_int: Option<i32>,
+    /// The relative widening of h and h' at a point (see above).
+    term_err: f64,
+    /// Where h peaks (s*, or ∞ for k ≤ 1) and its value there.
+    peak: f64,
+    h_peak: f64,
+    /// Where h' is least (s**, or ∞ for k ≤ 1), its value there and its absolute error.
+    trough: f64,
+    dh_trough: (f64, f64),
+}
+
+impl InversePower {
+    /// The shape for exponent `k > 0`.
+    pub fn new(k: f64) -> InversePower {
+        let k_int = (k.fract() == 0.0 && k <= 64.0).then_some(k as i32);
+        // The power of 1/s of the larger exponent, k + 1: (n + 2 log₂ n + 1)u; libm's pow: u.
+        let power = match k_int {
+            Some(n) => {
+                let n = f64::from(n + 1);
+                n + 2.0 * n.log2().ceil() + 1.0
+            }
+            None => 2.0,
+        };
+        let mut shape = InversePower {
+            k,
+            k_int,
+            term_err: 2.0 * (power + 2.0) * U,
+            peak: f64::INFINITY,
+            h_peak: f64::INFINITY,
+            trough: f64::INFINITY,
+            dh_trough: (f64::NEG_INFINITY, 0.0),
+        };
+        if k > 1.0 {
+            shape.peak = k / (k - 1.0);
+            shape.h_peak = shape.h(shape.peak);
+            shape.trough = (k + 1.0) / (k - 1.0);
+            shape.dh_trough = shape.dh(shape.trough);
+        }
+        shape
+    }
+
+    /// s^(−k−extra), as a power of 1/s; small integer powers as products (libm's powi is an
+    /// out-of-line call).
+    #[inline]
+    fn pow_neg(&self, s: f64, extra: i32) -> f64 {
+        match self.k_int.map(|k| k + extra) {
+            Some(n) => {
+                let r = 1.0 / s;
+                match n {
+                    1 => r,
+                    2 => r * r,
+                    3 => r * r * r,
+                    4 => {
+                        let r2 = r * r;
+                        r2 * r2
+                    }
+                    n => r.powi(n),
+                }
+            }
+            None => s.powf(-(self.k + f64::from(extra))),
+        }
+    }
+
+    /// h(s).
+    #[inline]
+    pub(crate) fn h(&self, s: f64) -> f64 {
+        if s == 0.0 {
+            return f64::NEG_INFINITY;
+        }
+        self.pow_neg(s, 0) * (s - 1.0)
+    }
+
+    /// h'(s) and the absolute part of its error bound.
+    #[inline]
+    fn dh(&self, s: f64) -> (f64, f64) {
+        if s == 0.0 {
+            return (f64::INFINITY, 0.0);
+        }
+        self.dh_from(self.pow_neg(s, 1), s)
+    }
+
+    /// h' from the power p = s^(−k−1), with its absolute error part.
+    #[inline]
+    fn dh_from(&self, p: f64, s: f64) -> (f64, f64) {
+        let one_minus_k = 1.0 - self.k;
+        let abs = 3.0 * U * one_minus_k.abs() * s * p;
+        (
+            p * (one_minus_k * s + self.k),
+            if abs.is_nan() { 0.0 } else { abs },
+        )
+    }
+
+    /// h(s) and h'(s) (with h''s absolute error part), sharing one division for small k.
+    #[inline]
+    fn h_dh(&self, s: f64) -> (f64, (f64, f64)) {
+        if s == 0.0 {
+            return (f64::NEG_INFINITY, (f64::INFINITY, 0.0));
+        }
+        let r = 1.0 / s;
+        let (p, q) = match self.k_int {
+            Some(1) => (r, r * r),
+            Some(2) => {
+                let r2 = r * r;
+                (r2, r2 * r)
+            }
+            Some(3) => {
+                let r2 = r * r;
+                (r2 * r, r2 * r2)
+            }
+            Some(4) => {
+                let r4 = (r * r) * (r * r);
+                (r4, r4 * r)
+            }
+            _ => (self.pow_neg(s, 0), self.pow_neg(s, 1)),
+        };
+        (p * (s - 1.0), self.dh_from(q, s))
+    }
+
+    #[inline]
+    fn down(&self, x: f64, abs: f64) -> f64 {
+        widen_by(x, self.term_err, abs, false)
+    }
+
+    #[inline]
+    fn up(&self, x: f64, abs: f64) -> f64 {
+        widen_by(x, self.term_err, abs, true)
+    }
+}
+
+impl TermShape for InversePower {
+    type Param = ();
+    const ARG: Arg = Arg::Distance;
+
+    #[inline]
+    fn at(&self, _: (), s: f64) -> (f64, f64) {
+        let (h, (dh, _)) = self.h_dh(s);
+        (h, dh)
+    }
+
+    #[inline]
+    fn ranges(&self, _: (), lo: f64, hi: f64) -> (Span, Span) {
+        let ((ha, (da, ea)), (hb, (db, eb))) = (self.h_dh(lo), self.h_dh(hi));
+        let (h_min, mut h_max) = (ha.min(hb), ha.max(hb));
+        if lo < self.peak && self.peak < hi {
+            h_max = self.h_peak;
+        }
+        let abs = ea.max(eb);
+        let (mut d_min, d_max) = (da.min(db), da.max(db));
+        let mut abs_min = abs;
+        if lo < self.trough && self.trough < hi {
+            (d_min, abs_min) = (self.dh_trough.0, abs_min.max(self.dh_trough.1));
+        }
+        (
+            (self.down(h_min, 0.0), self.up(h_max, 0.0)),
+            (self.down(d_min, abs_min), self.up(d_max, abs)),
+        )
+    }
+
+    #[inline]
+    fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
+        let (a, b) = (self.h(lo), self.h(hi));
+        let (min, mut max) = (a.min(b), a.max(b));
+        if lo < self.peak && self.peak < hi {
+            max = self.h_peak;
+        }
+        (self.down(min, 0.0), self.up(max, 0.0))
+    }
+}
+
+/// `constant` without bumps: h(s) = s − 1 in units of d (F = d · Σ φ_i (d_i/d − 1)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Linear;
+
+impl TermShape for Linear {
+    type Param = ();
+    const ARG: Arg = Arg::Distance;
+
+    #[inline]
+    fn at(&self, _: (), s: f64) -> (f64, f64) {
+        (s - 1.0, 1.0)
+    }
+
+    #[inline]
+    fn ranges(&self, p: (), lo: f64, hi: f64) -> (Span, Span) {
+        (self.value_range(p, lo, hi), (1.0, 1.0))
+    }
+
+    #[inline]
+    fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
+        (widen(lo - 1.0, false), widen(hi - 1.0, true))
+    }
+}
+
+/// Blinn's molecules: h(s) = e^{B (s − 1)} with s = r²/R² (F/T = 1 − Σ h_i); the parameter
+/// is B. See the module docs for its rounding. No term is culled: a culled atom's tail
+/// [0, h(cut-off)] would be far wider than its exact range, and the exact range costs the same
+/// two exps that bounding the tail tightly would.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlinnTerm;
+
+/// ε(x) of the module docs, relative.
+#[inline]
+fn exp_err(x: f64) -> f64 {
+    (4.0 * (1.0 + x.abs()) + 2.0 * f64::from(LIBM_ULPS) + 4.0) * U
+}
+
+/// The absolute part of the exp and expm1 bounds.
+const EXP_ABS: f64 = (LIBM_ULPS as f64 + 2.0) * ETA;
+
+/// Bounds on e^{x*} for the exact x* that x = fl(B · fl(s − 1)) was rounded from.
+#[inline]
+fn exp_bounds(x: f64) -> Span {
+    let e = x.exp();
+    let rel = exp_err(x);
+    (
+        widen_by(e, rel, EXP_ABS, false).max(0.0),
+        widen_by(e, rel, EXP_ABS, true),
+    )
+}
+
+/// Bounds on −expm1(x*) likewise.
+#[inline]
+fn deficit_bounds(x: f64) -> Span {
+    let c = -x.exp_m1();
+    let rel = exp_err(x);
+    (
+        widen_by(c, rel, EXP_ABS, false),
+        widen_by(c, rel, EXP_ABS, true),
+    )
+}
+
+impl BlinnTerm {
+    #[inline]
+    fn exponent(p: f64, s: f64) -> f64 {
+        p * (s - 1.0)
+    }
+}
+
+impl TermShape for BlinnTerm {
+    type Param = f64;
+    const ARG: Arg = Arg::SquaredDistance;
+
+    #[inline]
+    fn at(&self, p: f64, s: f64) -> (f64, f64) {
+        let e = Self::exponent(p, s).exp();
+        (e, p * e)
+    }
+
+    #[inline]
+    fn ranges(&self, p: f64, lo: f64, hi: f64) -> (Span, Span) {
+        // h decreasing, h' = B h increasing (B < 0).
+        let (at_lo, at_hi) = (
+            exp_bounds(Self::exponent(p, lo)),
+            exp_bounds(Self::exponent(p, hi)),
+        );
+        (
+            (at_hi.0, at_lo.1),
+            (widen(p * at_lo.1, false), widen(p * at_hi.0, true)),
+        )
+    }
+
+    #[inline]
+    fn value_range(&self, p: f64, lo: f64, hi: f64) -> Span {
+        (
+            exp_bounds(Self::exponent(p, hi)).0,
+            exp_bounds(Self::exponent(p, lo)).1,
+        )
+    }
+
+    const COMPLEMENT: bool = true;
+
+    #[inline]
+    fn complement_at(&self, p: f64, s: f64) -> (f64, f64) {
+        let x = Self::exponent(p, s);
+        (-x.exp_m1(), -p * x.exp())
+    }
+
+    #[inline]
+    fn complement_ranges(&self, p: f64, lo: f64, hi: f64) -> (Span, Span) {
+        // 1 − h increasing, −h' = |B| h decreasing.
+        let (x_lo, x_hi) = (Self::exponent(p, lo), Self::exponent(p, hi));
+        let (c_lo, c_hi) = (deficit_bounds(x_lo), deficit_bounds(x_hi));
+        let (h_lo, h_hi) = (exp_bounds(x_lo), exp_bounds(x_hi));
+        let nb = -p;
+        (
+            (c_lo.0, c_hi.1),
+            (widen(nb * h_hi.0, false), widen(nb * h_lo.1, true)),
+        )
+    }
+}
+
+/// Wyvill's soft objects: h(s) = C(min(s, 1)), C(q) = (1 − q)² (9 − 4q) / 9, s = r²/R²
+/// (F = T − Σ s_i h_i). See the module docs for its rounding.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WyvillTerm;
+
+/// The relative widening of C and C'.
+const WYVILL_ERR: f64 = 8.0 * U;
+
+impl WyvillTerm {
+    /// C(q) and C'(q) for q ∈ [0, 1].
+    #[inline]
+    fn c_dc(q: f64) -> (f64, f64) {
+        let m = 1.0 - q;
+        (m * m * (9.0 - 4.0 * q) / 9.0, m * (12.0 * q - 22.0) / 9.0)
+    }
+
+    #[inline]
+    fn c(q: f64) -> f64 {
+        let m = 1.0 - q;
+        m * m * (9.0 - 4.0 * q) / 9.0
+    }
+}
+
+impl TermShape for WyvillTerm {
+    type Param = ();
+    const ARG: Arg = Arg::SquaredDistance;
+
+    #[inline]
+    fn at(&self, _: (), s: f64) -> (f64, f64) {
+        Self::c_dc(s.min(1.0))
+    }
+
+    #[inline]
+    fn ranges(&self, _: (), lo: f64, hi: f64) -> (Span, Span) {
+        // C decreasing, C' increasing on [0, 1]; both constant (0) beyond.
+        let ((c_a, d_a), (c_b, d_b)) = (Self::c_dc(lo.min(1.0)), Self::c_dc(hi.min(1.0)));
+        let w = |x: f64, up: bool| widen_by(x, WYVILL_ERR, ETA, up);
+        (
+            (w(c_b, false).max(0.0), w(c_a, true)),
+            (w(d_a, false), w(d_b, true).min(0.0)),
+        )
+    }
+
+    #[inline]
+    fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
+        let w = |x: f64, up: bool| widen_by(x, WYVILL_ERR, ETA, up);
+        (
+            w(Self::c(hi.min(1.0)), false).max(0.0),
+            w(Self::c(lo.min(1.0)), true),
+        )
+    }
+
+    #[inline]
+    fn cutoff(&self, _: ()) -> f64 {
+        1.0
+    }
+
+    #[inline]
+    fn tail(&self, _: ()) -> (Span, Span) {
+        ((0.0, 0.0), (0.0, 0.0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each shape's bounds at exact arguments against a reference far tighter than the bounds:
+    //! double-double for the rational shapes, directed-rounding intervals for the libm ones —
+    //! at the arguments where the bounds are most likely to fail (the extrema s* and s**,
+    //! either side of 1 where s − 1 cancels, 0, huge s, exponents near 0 and large). With the
+    //! reference inside the bound there, dropping any widening makes these fail.
+
+    use super::*;
+    use gse_interval::{Interval, Real};
+
+    /// A double-double: hi + lo with |lo| ≤ ulp(hi)/2, about 106 bits.
+    #[derive(Clone, Copy, Debug)]
+    struct Dd(f64, f64);
+
+    impl Dd {
+        fn from(x: f64) -> Dd {
+            Dd(x, 0.0)
+        }
+        fn add(self, o: Dd) -> Dd {
+            let s = self.0 + o.0;
+            let bb = s - self.0;
+            let e = (self.0 - (s - bb)) + (o.0 - bb) + self.1 + o.1;
+            let h = s + e;
+            Dd(h, e - (h - s))
+        }
+        fn mul(self, o: Dd) -> Dd {
+            let p = self.0 * o.0;
+            let e = self.0.mul_add(o.0, -p) + (self.0 * o.1 + self.1 * o.0);
+            let h = p + e;
+            Dd(h, e - (h - p))
+        }
+        fn recip(self) -> Dd {
+            // One Newton step from the f64 reciprocal: r (2 − x r).
+            let r = Dd::from(1.0 / self.0);
+            let two = Dd::from(2.0);
+            let xr = self.mul(r);
+            r.mul(two.add(Dd(-xr.0, -xr.1)))
+        }
+        fn powi(self, n: i32) -> Dd {
+            (0..n).fold(Dd::from(1.0), |acc, _| acc.mul(self))
+        }
+        fn value(self) -> f64 {
+            self.0 + self.1
+        }
+    }
+
+    /// h and h' of `inverse-power` with integer k in double-double.
+    fn inverse_power_dd(k: i32, s: f64) -> (f64, f64) {
+        let r = Dd::from(s).recip();
+        let h = r.powi(k).mul(Dd::from(s).add(Dd::from(-1.0)));
+        let lin = Dd::from(1.0 - f64::from(k))
+            .mul(Dd::from(s))
+            .add(Dd::from(f64::from(k)));
+        let dh = r.powi(k + 1).mul(lin);
+        (h.value(), dh.value())
+    }
+
+    fn holds((lo, hi): Span, x: f64) -> bool {
+        lo <= x && x <= hi
+    }
+
+    /// Whether the double-double `x` lies in [lo, hi], without rounding it to f64 first.
+    fn holds_dd((lo, hi): Span, x: Dd) -> bool {
+        (lo - x.0 <= x.1) && (hi - x.0 >= x.1)
+    }
+
+    fn holds_interval((lo, hi): Span, x: Interval) -> bool {
+        lo <= x.lo() && x.hi() <= hi
+    }
+
+    /// Arguments around `c`: the nearest 200 floats each side and a geometric spread.
+    fn around(c: f64) -> Vec<f64> {
+        let mut out = vec![c];
+        let (mut up, mut down) = (c, c);
+        for _ in 0..200 {
+            up = up.next_up();
+            down = down.next_down();
+            out.extend([up, down]);
+        }
+        out.extend((1..40).flat_map(|e| {
+            let d = c * 2f64.powi(-e);
+            [c + d, c - d]
+        }));
+        out
+    }
+
+    #[test]
+    fn inverse_power_holds_double_double_near_its_extrema_and_ends() {
+        for k in [2, 3, 5, 8, 20] {
+            let shape = InversePower::new(f64::from(k));
+            let kf = f64::from(k);
+            let mut args = Vec::new();
+            for c in [
+                kf / (kf - 1.0),
+                (kf + 1.0) / (kf - 1.0),
+                1.0,
+                0.35,
+                1e-3,
+                40.0,
+                1e6,
+            ] {
+                args.extend(around(c));
+            }
+            for s in args {
+                let (h, dh) = inverse_power_dd(k, s);
+                let (hr, dr) = shape.ranges((), s, s);
+                assert!(holds(hr, h), "k = {k}, s = {s:e}: h = {h:e} outside {hr:?}");
+                assert!(
+                    holds(dr, dh),
+                    "k = {k}, s = {s:e}: h' = {dh:e} outside {dr:?}"
+                );
+                assert!(holds(shape.value_range((), s, s), h));
+            }
+        }
+    }
+
+    #[test]
+    fn linear_holds_double_double_either_side_of_one() {
+        let args = [1.0, 0.1, 1e-10, 0.7, 3e20].into_iter().flat_map(around);
+        for s in args {
+            let exact = Dd::from(s).add(Dd::from(-1.0));
+            assert!(holds_dd(Linear.value_range((), s, s), exact), "s = {s:e}");
+        }
+    }
+
+    /// e^{B (s − 1)} and −expm1 in interval arithmetic at the exact s.
+    fn blinn_interval(b: f64, s: f64) -> (Interval, Interval) {
+        let x = (Interval::point(s) - 1.0) * b;
+        (x.exp(), -x.exp_m1())
+    }
+
+    #[test]
+    fn blinn_holds_interval_exp_for_exponents_near_zero_and_large() {
+        for b in [-1e-300, -1e-16, -1e-3, -1.0, -2.0, -30.0, -700.0] {
+            let mut args = around(1.0);
+            args.extend([0.0, 1e-300, 0.5, 2.0, 10.0, 1e3, 1e300]);
+            for s in args {
+                let (h, c) = blinn_interval(b, s);
+                let (hr, dr) = BlinnTerm.ranges(b, s, s);
+                assert!(
+                    holds_interval(hr, h),
+                    "B = {b:e}, s = {s:e}: h ∈ {h} outside {hr:?}"
+                );
+                assert!(
+                    holds_interval(dr, h * b),
+                    "B = {b:e}, s = {s:e}: h' outside {dr:?}"
+                );
+                let (cr, _) = BlinnTerm.complement_ranges(b, s, s);
+                assert!(
+                    holds_interval(cr, c),
+                    "B = {b:e}, s = {s:e}: 1 − h ∈ {c} outside {cr:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn wyvill_holds_double_double_near_the_edge_and_the_centre() {
+        for q in around(1.0)
+            .into_iter()
+            .chain(around(0.5))
+            .chain(around(1e-10))
+        {
+            if !(0.0..=1.0).contains(&q) {
+                continue;
+            }
+            let m = Dd::from(1.0).add(Dd::from(-q));
+            let nine = Dd::from(9.0).recip();
+            let c = m
+                .mul(m)
+                .mul(Dd::from(9.0).add(Dd::from(-4.0 * q)))
+                .mul(nine)
+                .value();
+            let dc = m
+                .mul(Dd::from(12.0).mul(Dd::from(q)).add(Dd::from(-22.0)))
+                .mul(nine)
+                .value();
+            let (cr, dr) = WyvillTerm.ranges((), q, q);
+            assert!(holds(cr, c), "q = {q:e}: C = {c:e} outside {cr:?}");
+            assert!(holds(dr, dc), "q = {q:e}: C' = {dc:e} outside {dr:?}");
+        }
+    }
+
+    #[test]
+    fn ranges_over_a_span_hold_every_point_inside() {
+        let ip = InversePower::new(3.0);
+        let mut rng = crate::rng::SplitMix64::new(3);
+        for _ in 0..2000 {
+            let (a, b) = (rng.range(0.01, 4.0), rng.range(0.01, 4.0));
+            let (lo, hi) = (a.min(b), a.max(b));
+            let (hr, dr) = ip.ranges((), lo, hi);
+            let (br, bd) = BlinnTerm.ranges(-2.5, lo, hi);
+            let (wr, wd) = WyvillTerm.ranges((), lo, hi);
+            for j in 0..=16 {
+                let s = (lo + (hi - lo) * f64::from(j) / 16.0).min(hi);
+                let (h, dh) = ip.at((), s);
+                assert!(
+                    holds(hr, h) && holds(dr, dh),
+                    "inverse-power at {s} in [{lo}, {hi}]"
+                );
+                let (h, dh) = BlinnTerm.at(-2.5, s);
+                assert!(
+                    holds(br, h) && holds(bd, dh),
+                    "blinn at {s} in [{lo}, {hi}]"
+                );
+                let (h, dh) = WyvillTerm.at((), s);
+                assert!(
+                    holds(wr, h) && holds(wd, dh),
+                    "wyvill at {s} in [{lo}, {hi}]"
+                );
+            }
+        }
+        let _ = Real::sqr(1.0f64);
+    }
+}

@@ -1,0 +1,569 @@
+//! [`TermSum`]: `offset + Σ_i w_i · h(s_i)` for a [`TermShape`] h, enclosed over a region.
+//!
+//! The engine's half of every enclosure, the same for every family:
+//!
+//! 1. **The argument's range over the region**, per point, in the point's unit (d for GSE
+//!    points, R_i² for atoms), rounded outward. Over a ray segment x(t) = o + t·v, t ∈ [a, b]:
+//!    the distance d_i(t) = |w + t v| (w = o − p_i) is convex, so it is largest at an end and
+//!    least at the vertex t* = −w·v/|v|² when that lies inside (where it is |w × v| / |v|, a
+//!    form that does not cancel), else at the nearer end; its slope (x − p)·v / d is
+//!    non-decreasing, so its range is [d'(a), d'(b)] within [−|v|, |v|]. The squared distance's
+//!    range is the square of the distance's, and its slope 2 (w·v + t|v|²) is linear in t. Over
+//!    an axis-aligned box ([`TermSum::enclose_cell`], for meshing and tile culling) the distance
+//!    runs from the box's nearest point to its farthest corner.
+//! 2. **The term's range** from the shape's facts ([`TermShape::ranges`]), or its tail beyond
+//!    the shape's cut-off, without evaluating h.
+//! 3. **The sum**: w·h and w·h'·s' as interval products, accumulated in f64 and widened once.
+//! 4. Over a segment, the value is intersected with its **mean-value form**
+//!    F(m) + F'(T)·(T − m), which shrinks with the segment where the natural form does not.
+//!
+//! **Rounding** (u = 2⁻⁵³, η = 2⁻¹⁰⁷⁴; |·|₁ sums magnitudes; ŵ = fl(o − p), W = |ŵ|₁,
+//! V = |v|₁). Each bound is about twice what the steps below give, for the roundings of the
+//! bounds themselves:
+//! - the distance at an end s: each component fl(ŵ_k + fl(s v_k)) is within
+//!   (1 + 2u)u(|ŵ_k| + |s v_k| + |ê_k|) of w_k + s v_k (the roundings of ŵ_k, of s·v_k, of the
+//!   sum), so the vector is within 1.01u(W + |s|V + √3·d) in norm; the sum of squares and the
+//!   root add 2.6u·d. Widened by 2u(W + |s|V) + 8u·d + η;
+//! - the distance from the line, |ŵ × v| / |v|: each cross component is within
+//!   2.02u Σ|ŵ_a v_b| + u|ĉ_k| (ŵ's rounding, two products, the difference), and
+//!   Σ_{a≠b}|ŵ_a||v_b| ≤ W·V ≤ √3·W·|v|; with the norm's 2.6u, within 3.7u·W + 4.4u·d.
+//!   Widened by 8u(W + d) + η;
+//! - the distance from the exact point x(t) = o + t v, which is rounded first: each component
+//!   of fl(x) − p is within 1.01u(|t v_k| + |x_k| + |x_k − p_k|), so the distance within
+//!   1.01u(|t|V + |x|₁) + 4.4u·d. Widened by 2u(|o|₁ + |t|V + |x|₁) + 8u·d + η;
+//! - the slope's numerator ŵ·v + s|v|² is within 8u·(W·V + |s||v|²) (ŵ's rounding, the
+//!   products and sums), widened by twice that; its quotient by d carries d's error in
+//!   addition;
+//! - a squared distance is the square of the distance's bounds, one rounding each way (one ulp);
+//! - dividing by the unit (multiplying by its rounded inverse) adds two roundings for d, three
+//!   for R² (R·R, the inverse, the product): widened by 4u and 8u relative;
+//! - a product of ranges rounds each corner once: widened by 2u relative; w·h rounds once, which
+//!   is inside the sum's widening;
+//! - a sum of n terms is within (n − 1)u·Σ|terms|, plus u·Σ|terms| for the products w·h: widened
+//!   by 4(n + 2)u·Σ|terms|.
+//!
+//! The conformance suite (`tests/engine_conformance.rs`) holds every family's enclosures against
+//! `Dual<Interval>` point enclosures of F itself along the segment, from near and far cameras.
+
+use super::shape::{Arg, Span, TermShape, widen};
+use super::shapes::U;
+use crate::field::Enclosure;
+use crate::ray::Ray;
+use glam::DVec3;
+use gse_interval::Interval;
+
+/// Widening of a distance over a box: 32u of the magnitudes it was computed from (each
+/// coordinate difference one rounding, the norm 2.6u: far inside this).
+const DIST_ERR: f64 = 32.0 * U;
+/// The smallest subnormal.
+const ETA: f64 = f64::from_bits(1);
+
+/// One term: a centre, its weight, its unit (d, or R² for atoms) and the shape's parameter.
+#[derive(Clone, Copy, Debug)]
+pub struct Term<P> {
+    /// The gravity point or atom centre.
+    pub centre: DVec3,
+    /// w_i (φ_i, −1 for Blinn, −s_i for Wyvill).
+    pub weight: f64,
+    /// The length (or squared length) the argument is measured in.
+    pub unit: f64,
+    /// The shape's per-term parameter.
+    pub param: P,
+}
+
+/// `offset + Σ_i w_i h(s_i)`: see the module docs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TermSum<S: TermShape> {
+    shape: S,
+    offset: f64,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    zs: Vec<f64>,
+    /// Σ |p_i|₁, for distance error bounds.
+    magnitudes: Vec<f64>,
+    weights: Vec<f64>,
+    inv_unit: Vec<f64>,
+    params: Vec<S::Param>,
+}
+
+/// A range of the argument in units, with the range of its slope along the ray.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ArgRange {
+    pub(super) lo: f64,
+    pub(super) hi: f64,
+    /// [lower bound of the slope at the start, upper bound at the end].
+    pub(super) slope: Span,
+    /// The argument's bounds at the segment's start and end (only when asked for).
+    pub(super) ends: (Span, Span),
+}
+
+/// A ray segment, with what every term's distance shares.
+pub(super) struct Segment<'a> {
+    ray: &'a Ray,
+    a: f64,
+    b: f64,
+    vv: f64,
+    speed: f64,
+    /// |v|₁.
+    v1: f64,
+}
+
+impl Segment<'_> {
+    /// The segment `t` of `ray`.
+    pub(super) fn new(ray: &Ray, t: Interval) -> Segment<'_> {
+        let vv = ray.dir.length_squared();
+        Segment {
+            ray,
+            a: t.lo(),
+            b: t.hi(),
+            vv,
+            speed: vv.sqrt() * (1.0 + 4.0 * U),
+            v1: ray.dir.abs().element_sum(),
+        }
+    }
+}
+
+/// A running sum of ranges with the magnitude its rounding is bounded by.
+#[derive(Clone, Copy, Default)]
+struct Acc {
+    lo: f64,
+    hi: f64,
+    mag: f64,
+}
+
+impl Acc {
+    #[inline]
+    fn add(&mut self, (lo, hi): Span) {
+        self.lo += lo;
+        self.hi += hi;
+        self.mag += finite_mag(lo, hi);
+    }
+
+    fn interval(self, n: usize) -> Interval {
+        sum_interval(self.lo, self.hi, self.mag, n as f64)
+    }
+}
+
+/// The term held back to be taken as its complement (see [`TermShape::COMPLEMENT`]).
+struct Held {
+    i: usize,
+    r: ArgRange,
+    h: Span,
+    dh: Span,
+}
+
+impl<S: TermShape> TermSum<S> {
+    /// The sum `offset + Σ w_i h(s_i)` over `terms`. With a complement (Blinn), the offset must
+    /// be 1 and every weight −1, so that 1 − h_j is a term's complement.
+    pub fn new(shape: S, offset: f64, terms: impl IntoIterator<Item = Term<S::Param>>) -> Self {
+        let terms: Vec<_> = terms.into_iter().collect();
+        assert!(
+            !S::COMPLEMENT || (offset == 1.0 && terms.iter().all(|t| t.weight == -1.0)),
+            "a complement needs offset 1 and weights −1"
+        );
+        TermSum {
+            shape,
+            offset,
+            xs: terms.iter().map(|t| t.centre.x).collect(),
+            ys: terms.iter().map(|t| t.centre.y).collect(),
+            zs: terms.iter().map(|t| t.centre.z).collect(),
+            magnitudes: terms.iter().map(|t| t.centre.abs().element_sum()).collect(),
+            weights: terms.iter().map(|t| t.weight).collect(),
+            inv_unit: terms.iter().map(|t| 1.0 / t.unit).collect(),
+            params: terms.iter().map(|t| t.param).collect(),
+        }
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> &S {
+        &self.shape
+    }
+
+    /// How many terms.
+    pub fn len(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// Term `i`'s weight.
+    #[inline]
+    pub(super) fn weight(&self, i: usize) -> f64 {
+        self.weights[i]
+    }
+
+    /// Whether there are none (then the sum is its offset).
+    pub fn is_empty(&self) -> bool {
+        self.weights.is_empty()
+    }
+
+    /// The terms' centres and weights.
+    pub fn points(&self) -> impl Iterator<Item = (DVec3, f64)> + '_ {
+        (0..self.len()).map(|i| (self.centre(i), self.weights[i]))
+    }
+
+    #[inline]
+    fn centre(&self, i: usize) -> DVec3 {
+        DVec3::new(self.xs[i], self.ys[i], self.zs[i])
+    }
+
+    /// x − c_i.
+    #[inline]
+    fn offset_of(&self, i: usize, x: DVec3) -> DVec3 {
+        DVec3::new(x.x - self.xs[i], x.y - self.ys[i], x.z - self.zs[i])
+    }
+
+    /// The relative error of converting to units (see the module docs).
+    const UNIT_ERR: f64 = match S::ARG {
+        Arg::Distance => 4.0 * U,
+        Arg::SquaredDistance => 8.0 * U,
+    };
+
+    /// World distance bounds [lo, hi] (lo ≥ 0) as the argument's bounds in units.
+    #[inline]
+    fn in_units(&self, i: usize, lo: f64, hi: f64) -> Span {
+        let (lo, hi) = match S::ARG {
+            Arg::Distance => (lo, hi),
+            Arg::SquaredDistance => (widen(lo * lo, false).max(0.0), widen(hi * hi, true)),
+        };
+        let inv = self.inv_unit[i];
+        let (lo, hi) = (lo * inv, hi * inv);
+        (
+            (lo - Self::UNIT_ERR * lo).max(0.0),
+            hi + Self::UNIT_ERR * hi + f64::from_bits(1),
+        )
+    }
+
+    /// A world slope bound in units, rounded down or up.
+    #[inline]
+    fn slope_in_units(&self, i: usize, x: f64, up: bool) -> f64 {
+        let y = x * self.inv_unit[i];
+        let e = Self::UNIT_ERR * y.abs();
+        if up { y + e } else { y - e }
+    }
+
+    /// The argument's range over the segment for term `i` (module docs, step 1).
+    #[inline]
+    pub(super) fn segment_arg(&self, i: usize, seg: &Segment) -> ArgRange {
+        self.segment_arg_with(i, seg, false)
+    }
+
+    /// The same, with the argument's bounds at the segment's ends.
+    #[inline]
+    pub(super) fn segment_arg_ends(&self, i: usize, seg: &Segment) -> ArgRange {
+        self.segment_arg_with(i, seg, true)
+    }
+
+    #[inline(always)]
+    fn segment_arg_with(&self, i: usize, seg: &Segment, ends: bool) -> ArgRange {
+        let (a, b, v, vv, speed) = (seg.a, seg.b, seg.ray.dir, seg.vv, seg.speed);
+        let w = self.offset_of(i, seg.ray.origin);
+        let w1 = w.abs().element_sum();
+        let at = |s: f64| (w + v * s).length();
+        let (da, db) = (at(a), at(b));
+        let end_err = |s: f64, d: f64| 2.0 * U * (w1 + s.abs() * seg.v1) + 8.0 * U * d + ETA;
+        let (ea, eb) = (end_err(a, da), end_err(b, db));
+        let wv = w.dot(v);
+        let vertex = -wv / vv;
+        let slack = 1e-9 * (vertex.abs() + a.abs() + b.abs());
+        let near = if vertex < a - slack {
+            da - ea
+        } else if vertex > b + slack {
+            db - eb
+        } else {
+            // The distance from the whole line: a lower bound wherever the vertex lies.
+            let line = w.cross(v).length() / speed;
+            line - (8.0 * U * (w1 + line) + ETA)
+        };
+        let (lo, hi) = self.in_units(i, near.max(0.0), (da + ea).max(db + eb));
+        // The larger distance error, for the slope's quotient.
+        let err = ea.max(eb);
+        // The slope's numerator w·v + s|v|², and its error bound.
+        let num = |s: f64| (wv + s * vv, 16.0 * U * (w1 * seg.v1 + s.abs() * vv));
+        let slope = match S::ARG {
+            Arg::Distance => {
+                // d'(s) = num / d(s), non-decreasing. With d̃ within ε of d and |num| ≤ |v|(d + ε),
+                // |num/d̃ − num/d| ≤ |v|·ε·(d + ε)/(d(d − ε)) ≤ 2|v|ε/d once d ≥ 3ε: the 2e below.
+                // Nearer the point only |d'| ≤ |v| is used.
+                let quotient = |s: f64, ds: f64| -> Span {
+                    if ds <= 4.0 * err {
+                        return (-speed, speed);
+                    }
+                    let (n, ne) = num(s);
+                    let e = (ne + speed * err) / ds;
+                    let m = n / ds;
+                    ((m - 2.0 * e).max(-speed), (m + 2.0 * e).min(speed))
+                };
+                (quotient(a, da).0, quotient(b, db).1)
+            }
+            // q'(s) = 2 num(s), linear in s.
+            Arg::SquaredDistance => {
+                let ((na, ea), (nb, eb)) = (num(a), num(b));
+                (2.0 * (na - 2.0 * ea), 2.0 * (nb + 2.0 * eb))
+            }
+        };
+        let ends = if ends {
+            (
+                self.in_units(i, (da - ea).max(0.0), da + ea),
+                self.in_units(i, (db - eb).max(0.0), db + eb),
+            )
+        } else {
+            ((0.0, 0.0), (0.0, 0.0))
+        };
+        ArgRange {
+            lo,
+            hi,
+            ends,
+            slope: (
+                self.slope_in_units(i, slope.0, false),
+                self.slope_in_units(i, slope.1, true),
+            ),
+        }
+    }
+
+    /// The argument's bounds at the exact point x (rounded from a computation at magnitude
+    /// `x_mag`).
+    #[inline]
+    pub(super) fn point_arg(&self, i: usize, x: DVec3, x_mag: f64) -> Span {
+        let d = self.offset_of(i, x).length();
+        let err = 2.0 * U * x_mag + 8.0 * U * d + ETA;
+        self.in_units(i, (d - err).max(0.0), d + err)
+    }
+
+    /// The argument's bounds over the box [lo, hi] for term `i`.
+    #[inline]
+    fn cell_arg(&self, i: usize, lo: DVec3, hi: DVec3) -> Span {
+        let c = self.centre(i);
+        let near = (c.clamp(lo, hi) - c).length();
+        let far = (c - lo).abs().max((c - hi).abs()).length();
+        let mag = lo.abs().element_sum() + hi.abs().element_sum() + self.magnitudes[i];
+        let err = DIST_ERR * (mag + far) + f64::from_bits(1);
+        self.in_units(i, (near - err).max(0.0), far + err)
+    }
+
+    /// h and h' over [lo, hi], or the tail beyond the cut-off.
+    #[inline]
+    fn term_ranges(&self, i: usize, lo: f64, hi: f64) -> (Span, Span) {
+        let p = self.params[i];
+        if lo >= self.shape.cutoff(p) {
+            self.shape.tail(p)
+        } else {
+            self.shape.ranges(p, lo, hi)
+        }
+    }
+
+    /// h over [lo, hi], or the tail's.
+    #[inline]
+    fn value_range(&self, i: usize, lo: f64, hi: f64) -> Span {
+        let p = self.params[i];
+        if lo >= self.shape.cutoff(p) {
+            self.shape.tail(p).0
+        } else {
+            self.shape.value_range(p, lo, hi)
+        }
+    }
+
+    /// Encloses the sum and its derivative over the segment `t` of `ray`, intersecting the
+    /// value with its mean-value form.
+    pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        let seg = Segment::new(ray, t);
+        let (mut f, mut df) = (Acc::default(), Acc::default());
+        let mut held: Option<Held> = None;
+        for i in 0..self.len() {
+            let r = self.segment_arg(i, &seg);
+            let (h, dh) = self.term_ranges(i, r.lo, r.hi);
+            let w = self.weights[i];
+            if S::COMPLEMENT && held.as_ref().is_none_or(|k| h.1 > k.h.1) {
+                if let Some(k) = held.replace(Held { i, r, h, dh }) {
+                    let w = self.weights[k.i];
+                    f.add(scaled(w, k.h));
+                    df.add(scaled(w, product_range(k.dh, k.r.slope)));
+                }
+                continue;
+            }
+            f.add(scaled(w, h));
+            df.add(scaled(w, product_range(dh, r.slope)));
+        }
+        match held {
+            Some(k) => {
+                // 1 − h_j for the largest term j (weights −1, offset 1: see `new`).
+                let (c, dc) = self
+                    .shape
+                    .complement_ranges(self.params[k.i], k.r.lo, k.r.hi);
+                f.add(c);
+                df.add(product_range(dc, k.r.slope));
+            }
+            None => f.add((self.offset, self.offset)),
+        }
+        let n = self.len() + 1;
+        let natural = Enclosure {
+            f: f.interval(n),
+            df: df.interval(n),
+        };
+        let m = t.mid();
+        let at_mid = self.value_enclosure(ray, m);
+        if at_mid.is_empty() || natural.df.is_empty() {
+            return natural;
+        }
+        let centred = at_mid + natural.df * (t - m);
+        let value = natural.f.intersection(centred);
+        Enclosure {
+            f: if value.is_empty() { natural.f } else { value },
+            df: natural.df,
+        }
+    }
+
+    /// The value's enclosure from each term's argument bounds `arg(i)`.
+    #[inline]
+    fn value_from(&self, arg: impl Fn(usize) -> Span) -> Interval {
+        let mut f = Acc::default();
+        let mut held: Option<(usize, Span, Span)> = None;
+        for i in 0..self.len() {
+            let (lo, hi) = arg(i);
+            let h = self.value_range(i, lo, hi);
+            if S::COMPLEMENT && held.is_none_or(|k| h.1 > k.1.1) {
+                if let Some((j, hj, _)) = held.replace((i, h, (lo, hi))) {
+                    f.add(scaled(self.weights[j], hj));
+                }
+                continue;
+            }
+            f.add(scaled(self.weights[i], h));
+        }
+        match held {
+            Some((j, _, (lo, hi))) => f.add(self.shape.complement_ranges(self.params[j], lo, hi).0),
+            None => f.add((self.offset, self.offset)),
+        }
+        f.interval(self.len() + 1)
+    }
+
+    /// Encloses the sum at the exact parameter `t` of `ray`.
+    pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
+        // x(t) is rounded; its error is covered by the distance widening, which counts the
+        // magnitudes of o and t·v.
+        let x = ray.at(t);
+        let x_mag = ray.origin.abs().element_sum()
+            + (t * ray.dir).abs().element_sum()
+            + x.abs().element_sum();
+        self.value_from(|i| self.point_arg(i, x, x_mag))
+    }
+
+    /// Encloses the sum over the axis-aligned box [lo, hi] (value only).
+    pub fn enclose_cell(&self, lo: DVec3, hi: DVec3) -> Interval {
+        self.value_from(|i| self.cell_arg(i, lo, hi))
+    }
+
+    /// The argument at x (units) and its gradient direction factor: ∇s = g · (x − c_i).
+    #[inline]
+    pub(super) fn point(&self, i: usize, x: DVec3) -> (DVec3, f64, f64) {
+        let r = self.offset_of(i, x);
+        let inv = self.inv_unit[i];
+        match S::ARG {
+            Arg::Distance => {
+                let u = r.length();
+                (r, u * inv, inv / u)
+            }
+            Arg::SquaredDistance => (r, r.length_squared() * inv, 2.0 * inv),
+        }
+    }
+
+    /// The sum and its derivative at `t` along `ray` (plain f64, for refinement).
+    pub fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        let x = ray.at(t);
+        let (mut f, mut df) = (0.0, 0.0);
+        let mut held: Option<(usize, f64, f64, f64)> = None;
+        for i in 0..self.len() {
+            let (r, s, g) = self.point(i, x);
+            let (h, dh) = self.shape.at(self.params[i], s);
+            let ds = r.dot(ray.dir) * g;
+            if S::COMPLEMENT && held.is_none_or(|k| h > k.1) {
+                if let Some((j, hj, dhj, dsj)) = held.replace((i, h, dh, ds)) {
+                    f += self.weights[j] * hj;
+                    df += self.weights[j] * dhj * dsj;
+                }
+                continue;
+            }
+            f += self.weights[i] * h;
+            df += self.weights[i] * dh * ds;
+        }
+        match held {
+            Some((j, _, _, ds)) => {
+                let (_, s, _) = self.point(j, x);
+                let (c, dc) = self.shape.complement_at(self.params[j], s);
+                (f + c, df + dc * ds)
+            }
+            None => (f + self.offset, df),
+        }
+    }
+
+    /// The sum at `x` (plain f64).
+    pub fn value(&self, x: DVec3) -> f64 {
+        let ray = Ray::new(x, DVec3::ZERO);
+        self.value_along(&ray, 0.0).0
+    }
+
+    /// The sum's gradient at `x`. Components that are not finite (only at a gravity point) are
+    /// 0, as in [`crate::field::formula_gradient`].
+    pub fn gradient(&self, x: DVec3) -> DVec3 {
+        let mut grad = DVec3::ZERO;
+        for i in 0..self.len() {
+            let (r, s, g) = self.point(i, x);
+            let (_, dh) = self.shape.at(self.params[i], s);
+            grad += r * (self.weights[i] * dh * g);
+        }
+        DVec3::select(grad.is_finite_mask(), grad, DVec3::ZERO)
+    }
+}
+
+/// A sum of `n` terms accumulated in f64 as [lo, hi], widened by its rounding bound.
+pub(crate) fn sum_interval(lo: f64, hi: f64, mag: f64, n: f64) -> Interval {
+    let e = 4.0 * (n + 2.0) * U * mag;
+    if lo.is_nan() || hi.is_nan() {
+        return Interval::ENTIRE;
+    }
+    Interval::new(lo - e, hi + e).unwrap_or(Interval::ENTIRE)
+}
+
+/// The range of the product of two ranges, from the four corner products (0 · ∞ = 0), widened
+/// by one rounding.
+#[inline]
+fn product_range((a, b): Span, (c, d): Span) -> Span {
+    let p = |x: f64, y: f64| if x == 0.0 || y == 0.0 { 0.0 } else { x * y };
+    let (p1, p2, p3, p4) = (p(a, c), p(a, d), p(b, c), p(b, d));
+    let lo = p1.min(p2).min(p3.min(p4));
+    let hi = p1.max(p2).max(p3.max(p4));
+    // One rounding each: 2u relative is twice its bound.
+    (lo - 2.0 * U * lo.abs(), hi + 2.0 * U * hi.abs())
+}
+
+/// The range w·[lo, hi]; its one rounding is within the sum's widening.
+#[inline]
+fn scaled(w: f64, (lo, hi): Span) -> Span {
+    if w >= 0.0 {
+        (w * lo, w * hi)
+    } else {
+        (w * hi, w * lo)
+    }
+}
+
+/// The larger finite magnitude of two bounds (infinite bounds carry no rounding error).
+#[inline]
+fn finite_mag(a: f64, b: f64) -> f64 {
+    let m = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
+    m(a).max(m(b))
+}
+
+impl TermSum<super::InversePower> {
+    /// The model's size d (every term's unit).
+    pub(crate) fn size(&self) -> f64 {
+        1.0 / self.inv_unit[0]
+    }
+
+    /// h at a world distance `u`: h(u / d).
+    pub(crate) fn h(&self, u: f64) -> f64 {
+        self.shape.h(u * self.inv_unit[0])
+    }
+
+    /// The range of h over the world distances [lo, hi], rounded outward.
+    pub(crate) fn h_range(&self, lo: f64, hi: f64) -> Span {
+        let (lo, hi) = self.in_units(0, lo, hi);
+        self.shape.value_range((), lo, hi)
+    }
+}

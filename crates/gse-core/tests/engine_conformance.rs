@@ -1,0 +1,405 @@
+//! The conformance suite every field kind runs, through its root function as the solver sees
+//! it (`RootFn::of`): each GSE shape × bump, with positive and mixed weights and one point,
+//! Blinn (blobbiness ordinary and near 0) and Wyvill (mixed strengths).
+//!
+//! The independent reference is F itself in the generic `Dual<Interval>` formula (which shares
+//! no code with the engine), divided by the root function's positive factor c — computed here,
+//! in interval arithmetic, from the definitions: d_max^k d^(1−k) for `inverse-power` (with or
+//! without bumps), d for the other GSE families, T for Blinn, 1 for Wyvill and where the root
+//! function is F. At a point it is a few ulps wide,
+//! and the engine's enclosures must meet it (each shape's own rounding bounds are held against
+//! tighter references in `engine::shapes`' unit tests). Checked, from near and far (10⁶)
+//! cameras:
+//! 1. segment enclosures meet the reference value and slope at 33 points of the segment;
+//! 2. point enclosures meet the reference value;
+//! 3. box enclosures (for meshing and tile culling) meet the reference at sampled points;
+//! 4. enclosures shrink with the segment;
+//! 5. the engine is no wider than the generic enclosure of the same root function (F's and c's
+//!    `Dual<Interval>` formulas over the segment, divided): geometric mean ≤ 1.0, worst ≤ 2×,
+//!    printed per family (segments where the generic width is at rounding level are left out).
+
+use glam::DVec3;
+use gse_core::rng::SplitMix64;
+use gse_core::{
+    AnyField, BlinnAtom, BlinnBlobs, BumpFn, Field, GravityPoint, GseModel, Ray, Ripple, RootFn,
+    RootKind, ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
+};
+use gse_interval::{Dual, Interval, Real};
+
+/// A named field kind.
+struct Kind {
+    name: &'static str,
+    field: AnyField,
+}
+
+fn gse(rng: &mut SplitMix64, n: usize, shape: ShapeFn, bump: BumpFn, mixed: bool) -> AnyField {
+    let points = (0..n)
+        .map(|i| {
+            let p = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            let w = if mixed && i % 3 == 1 {
+                -rng.range(0.1, 0.6)
+            } else {
+                rng.range(0.4, 1.0)
+            };
+            GravityPoint::new(p, w).unwrap()
+        })
+        .collect();
+    AnyField::Gse(GseModel::new(points, 0.7, shape, bump).unwrap())
+}
+
+fn kinds() -> Vec<Kind> {
+    let mut rng = SplitMix64::new(10);
+    let ripple = BumpFn::Ripple(Ripple::new(0.1, 0.3, 0.4).unwrap());
+    let mut out = Vec::new();
+    for family in ShapeFamily::ALL {
+        let shape = ShapeFn::default_for(family);
+        for (label, bump, mixed) in [
+            ("", BumpFn::None, false),
+            (" mixed", BumpFn::None, true),
+            (" ripple", ripple, false),
+        ] {
+            out.push(Kind {
+                name: Box::leak(format!("{}{label}", family.name()).into_boxed_str()),
+                field: gse(&mut rng, 6, shape, bump, mixed),
+            });
+        }
+    }
+    out.push(Kind {
+        name: "one point",
+        field: gse(
+            &mut rng,
+            1,
+            ShapeFn::default_for(ShapeFamily::Gaussian),
+            BumpFn::None,
+            false,
+        ),
+    });
+    out.push(Kind {
+        name: "inverse-power k=7.5",
+        field: gse(
+            &mut rng,
+            6,
+            ShapeFn::new(ShapeFamily::InversePower, 7.5).unwrap(),
+            BumpFn::None,
+            true,
+        ),
+    });
+    let blinn = |rng: &mut SplitMix64, b: f64| {
+        let atoms = (0..6)
+            .map(|_| {
+                let c = DVec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                );
+                BlinnAtom::new(c, rng.range(0.3, 0.8), b * rng.range(0.5, 1.5)).unwrap()
+            })
+            .collect();
+        AnyField::Blinn(BlinnBlobs::new(atoms, 1.0).unwrap())
+    };
+    out.push(Kind {
+        name: "blinn",
+        field: blinn(&mut rng, -2.0),
+    });
+    out.push(Kind {
+        name: "blinn near 0",
+        field: blinn(&mut rng, -1e-9),
+    });
+    let atoms = (0..6)
+        .map(|i| {
+            let c = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            let s = if i % 3 == 1 {
+                -0.4
+            } else {
+                rng.range(0.5, 1.5)
+            };
+            SoftAtom::new(c, rng.range(0.5, 1.2), s).unwrap()
+        })
+        .collect();
+    out.push(Kind {
+        name: "wyvill mixed",
+        field: AnyField::Soft(SoftObjects::new(atoms, 0.5).unwrap()),
+    });
+    out
+}
+
+/// The root function's positive factor c (S = F / c) at `x`, from the definitions.
+fn factor(field: &AnyField, root: &RootFn, x: [Dual<Interval>; 3]) -> Dual<Interval> {
+    let one = Dual::constant(Interval::ONE);
+    match (root.kind(), field) {
+        (RootKind::Terms("inverse-power" | "gse"), AnyField::Gse(m))
+            if m.shape().family() == ShapeFamily::InversePower && m.points().len() > 1 =>
+        {
+            let k = m.shape().param().unwrap();
+            let dmax = m
+                .points()
+                .iter()
+                .map(|p| {
+                    let c = p.position().to_array();
+                    ((x[0] - c[0]).sqr() + (x[1] - c[1]).sqr() + (x[2] - c[2]).sqr()).sqrt()
+                })
+                .reduce(|a, b| a.max(b))
+                .unwrap();
+            let d = Interval::point(m.size());
+            dmax.powf(k) * Dual::constant(d.powf(1.0 - k))
+        }
+        (RootKind::Terms("linear" | "gse"), AnyField::Gse(m)) => one * m.size(),
+        (RootKind::Terms("blinn"), AnyField::Blinn(m)) => one * m.threshold(),
+        (RootKind::Terms("wyvill"), _) => one,
+        (RootKind::Terms(other), _) => panic!("no reference factor for {other}"),
+        (RootKind::Field | RootKind::Reference, _) => one,
+    }
+}
+
+/// The reference S and S' at the exact parameter `s`.
+fn reference(field: &AnyField, root: &RootFn, ray: &Ray, s: f64) -> Dual<Interval> {
+    generic(field, root, ray, Interval::point(s))
+}
+
+/// The generic enclosure of S over `t`: F's and c's `Dual<Interval>` formulas, divided.
+fn generic(field: &AnyField, root: &RootFn, ray: &Ray, t: Interval) -> Dual<Interval> {
+    let x = ray.at_real(Dual::var(t));
+    let f = field.enclose_generic(ray, t);
+    Dual::new(f.f, f.df) / factor(field, root, x)
+}
+
+/// Narrow enough that containing it is a test of the bound, not of luck.
+fn narrow(x: Interval) -> bool {
+    x.is_bounded() && x.width() <= 1e-9 * (1.0 + x.mag())
+}
+
+/// What the enclosures must do with the reference, which holds the exact value but is itself
+/// a few ulps wide: meet it. (Both hold the truth; either may be the tighter. Whether each
+/// shape's rounding bound holds is checked where the reference is far tighter than the bound:
+/// at exact arguments, against double-double and interval evaluations, in `engine::shapes`.)
+fn agrees(_root: &RootFn) -> fn(Interval, Interval) -> bool {
+    |a: Interval, b: Interval| !a.intersection(b).is_empty()
+}
+
+/// Rays that pass through the cluster, from near or far.
+fn rays(rng: &mut SplitMix64, count: usize, distance: f64) -> Vec<Ray> {
+    (0..count)
+        .map(|_| {
+            let dir = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            )
+            .normalize_or(DVec3::X);
+            let aim = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            Ray::new(aim - dir * distance, dir)
+        })
+        .collect()
+}
+
+/// Segments of a ray through the cluster: lengths from 3 down to 1e-9, around the cluster.
+fn segments(rng: &mut SplitMix64, distance: f64) -> Vec<Interval> {
+    (0..6)
+        .map(|_| {
+            let len = 10f64.powf(rng.range(-9.0, 0.5));
+            let a = distance + rng.range(-1.8, 1.8);
+            Interval::new(a, a + len).unwrap()
+        })
+        .collect()
+}
+
+fn parameters(t: Interval, n: usize) -> impl Iterator<Item = f64> {
+    (0..n)
+        .map(move |i| t.lo() + t.width() * i as f64 / (n - 1) as f64)
+        .map(move |s| s.min(t.hi()))
+}
+
+#[test]
+fn every_kind_holds_the_independent_reference() {
+    let mut failures = Vec::new();
+    let mut checked = 0usize;
+    for kind in kinds() {
+        let root = RootFn::of(&kind.field);
+        let contains = agrees(&root);
+        let mut rng = SplitMix64::new(7);
+        for distance in [3.0, 1e6] {
+            for ray in rays(&mut rng, 60, distance) {
+                for t in segments(&mut rng, distance) {
+                    let e = root.enclose(&ray, t);
+                    for s in parameters(t, 33) {
+                        let r = reference(&kind.field, &root, &ray, s);
+                        if !narrow(r.v) {
+                            continue;
+                        }
+                        checked += 1;
+                        let at = root.value_enclosure(&ray, s);
+                        if !contains(e.f, r.v) {
+                            failures.push(format!(
+                                "{}: S({s}) = {} outside {} over {t} ({ray:?})",
+                                kind.name, r.v, e.f
+                            ));
+                        }
+                        if r.d.is_bounded() && !contains(e.df, r.d) {
+                            failures.push(format!(
+                                "{}: S'({s}) = {} outside {} over {t} ({ray:?})",
+                                kind.name, r.d, e.df
+                            ));
+                        }
+                        if !contains(at, r.v) {
+                            failures.push(format!(
+                                "{}: point S({s}) = {} outside {at} ({ray:?})",
+                                kind.name, r.v
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    println!("{checked} reference values checked");
+    assert!(
+        checked > 100_000,
+        "the reference decides most samples: {checked}"
+    );
+    assert!(
+        failures.is_empty(),
+        "{} failures, first: {:#?}",
+        failures.len(),
+        &failures[..failures.len().min(8)]
+    );
+}
+
+#[test]
+fn box_enclosures_hold_the_reference_inside_the_box() {
+    let mut failures = Vec::new();
+    for kind in kinds() {
+        let root = RootFn::of(&kind.field);
+        let mut rng = SplitMix64::new(8);
+        for _ in 0..200 {
+            let c = DVec3::new(
+                rng.range(-1.5, 1.5),
+                rng.range(-1.5, 1.5),
+                rng.range(-1.5, 1.5),
+            );
+            let half = DVec3::splat(10f64.powf(rng.range(-6.0, 0.0)));
+            let Some(cell) = root.enclose_cell(c - half, c + half) else {
+                continue;
+            };
+            for _ in 0..16 {
+                let x = c + half
+                    * DVec3::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    );
+                let ray = Ray::new(x, DVec3::X);
+                let r = reference(&kind.field, &root, &ray, 0.0);
+                if narrow(r.v) && cell.intersection(r.v).is_empty() {
+                    failures.push(format!(
+                        "{}: S at {x} = {} outside box {cell}",
+                        kind.name, r.v
+                    ));
+                }
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} failures, first: {:#?}",
+        failures.len(),
+        &failures[..failures.len().min(8)]
+    );
+}
+
+#[test]
+fn enclosures_shrink_with_the_segment() {
+    let mut failures = Vec::new();
+    for kind in kinds() {
+        let root = RootFn::of(&kind.field);
+        let mut rng = SplitMix64::new(9);
+        for ray in rays(&mut rng, 100, 3.0) {
+            let m = 3.0 + rng.range(-1.5, 1.5);
+            let x = ray.at(m);
+            if root.centres().iter().any(|c| (x - *c).length() < 0.05) {
+                continue;
+            }
+            let width = |len: f64| {
+                root.enclose(&ray, Interval::new(m - len, m + len).unwrap())
+                    .f
+                    .width()
+            };
+            let (wide, fine) = (width(0.1), width(0.1 / 4096.0));
+            let point = root.value_enclosure(&ray, m).width();
+            // The mean-value form's width is |S'|·len to first order: 4096× shorter, at least
+            // 64× narrower unless it is down at the point enclosure's own width.
+            if fine.is_nan() || fine > wide / 64.0 + 4.0 * point {
+                failures.push(format!(
+                    "{}: width {wide} at 0.1, {fine} at 0.1/4096 (point {point})",
+                    kind.name
+                ));
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} failures, first: {:#?}",
+        failures.len(),
+        &failures[..failures.len().min(8)]
+    );
+}
+
+#[test]
+fn the_engine_is_no_wider_than_the_generic_enclosure() {
+    let mut report = Vec::new();
+    let mut failures = Vec::new();
+    for kind in kinds() {
+        let root = RootFn::of(&kind.field);
+        let mut rng = SplitMix64::new(11);
+        let mut logs = Vec::new();
+        for ray in rays(&mut rng, 120, 3.0) {
+            for len in [1e-3, 1e-2, 0.1] {
+                let a = 3.0 + rng.range(-1.5, 1.5);
+                let t = Interval::new(a, a + len).unwrap();
+                let fast = root.enclose(&ray, t).f.width();
+                let generic = generic(&kind.field, &root, &ray, t).v.width();
+                let ratio = fast / generic;
+                // Where S hardly varies, rounding and not the enclosure's form sets the width.
+                let at = root.value_enclosure(&ray, a).mag();
+                if ratio.is_finite() && ratio > 0.0 && generic > 1e-10 * (1.0 + at) {
+                    logs.push(ratio.ln());
+                }
+            }
+        }
+        let mean = (logs.iter().sum::<f64>() / logs.len() as f64).exp();
+        let worst = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max).exp();
+        report.push(format!(
+            "{:<22} {:>8} {:>7.3} {:>7.3}",
+            kind.name,
+            format!("{:?}", root.kind()).replace("Terms", ""),
+            mean,
+            worst
+        ));
+        if mean.is_nan() || mean > 1.0 || worst > 2.0 {
+            failures.push(format!(
+                "{}: geometric mean {mean:.3}, worst {worst:.3}",
+                kind.name
+            ));
+        }
+    }
+    println!("engine ÷ generic enclosure width of the root function, per family");
+    println!(
+        "{:<22} {:>8} {:>7} {:>7}",
+        "family", "root", "gmean", "worst"
+    );
+    for line in &report {
+        println!("{line}");
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
