@@ -20,7 +20,16 @@ fn the_interval_solver_matches_the_certified_reference_on_every_scene() {
     let mut report = Vec::new();
     let mut failures = Vec::new();
     for (name, scene) in bundled_scenes() {
-        let width = 96;
+        // The reference evaluates F's generic formula over the whole extent: for random1000's
+        // thousand points that is about 3 ms an enclosure, so it is compared at 24 px.
+        let points = scene
+            .objects
+            .iter()
+            .map(|o| o.field.len())
+            .max()
+            .unwrap_or(1);
+        let width = if points > 100 { 24 } else { 96 };
+        let start = std::time::Instant::now();
         let reference =
             render(&scene, small(&scene, width, SolverKind::Reference, false)).hit_mask();
         let interval = render(&scene, small(&scene, width, SolverKind::Interval, false)).hit_mask();
@@ -44,14 +53,17 @@ fn the_interval_solver_matches_the_certified_reference_on_every_scene() {
             mismatches(&march, &reference),
         );
         report.push(format!(
-            "{name:<16} {:>6} px {hits:>6} hits   interval {i:>4}   blinn {b:>5}   march {m:>5}",
-            reference.len()
+            "{name:<16} {:>6} px {hits:>6} hits   interval {i:>4}   blinn {b:>5}   march {m:>5}   ({:.1} s)",
+            reference.len(),
+            start.elapsed().as_secs_f64()
         ));
         if i != 0 {
             failures.push(format!("{name}: {i} pixels differ from the reference"));
         }
     }
-    println!("wrong pixels against the certified reference (96 px wide, no shadows)");
+    println!(
+        "wrong pixels against the certified reference (96 px wide, random1000 24 px; no shadows)"
+    );
     for line in &report {
         println!("{line}");
     }
@@ -100,4 +112,31 @@ fn the_interval_solver_has_no_holes_or_false_hits_against_the_independent_truth(
     }
     assert!(judged >= 7, "the truth judged {judged} scenes");
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The same comparison at 256 px for three scenes that exercise the engine's three kinds of
+/// terms and the cases the truth cannot judge: bumps (fig5-bumps, two-argument terms), a
+/// negative weight (default), and Blinn's complement (blinn-molecule).
+#[test]
+fn at_256_px_the_interval_solver_matches_the_reference() {
+    let mut failures = Vec::new();
+    for (name, scene) in bundled_scenes() {
+        if !matches!(name.as_str(), "fig5-bumps" | "default" | "blinn-molecule") {
+            continue;
+        }
+        let start = std::time::Instant::now();
+        let reference = render(&scene, small(&scene, 256, SolverKind::Reference, false)).hit_mask();
+        let interval = render(&scene, small(&scene, 256, SolverKind::Interval, false)).hit_mask();
+        let wrong = mismatches(&interval, &reference);
+        let hits = reference.iter().filter(|h| **h).count();
+        println!(
+            "{name:<16} {:>6} px {hits:>6} hits   interval {wrong:>4} wrong ({:.1} s)",
+            reference.len(),
+            start.elapsed().as_secs_f64()
+        );
+        if wrong != 0 {
+            failures.push(format!("{name}: {wrong} pixels differ from the reference"));
+        }
+    }
+    assert_eq!(failures.len(), 0, "{failures:#?}");
 }

@@ -334,7 +334,8 @@ fn check(path: &Path) -> Result<(), String> {
             }
             Region::Assumed(ball) => assumed_warning(&ball),
         };
-        println!("  object {i} ({name}): {what}; {bound}");
+        let root = gse_core::RootFn::of(&o.field).kind();
+        println!("  object {i} ({name}): {what}; {bound}; searched through {root}");
     }
     Ok(())
 }

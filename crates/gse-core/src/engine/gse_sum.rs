@@ -328,34 +328,40 @@ impl GseSum {
         let x_mag = ray.origin.abs().element_sum()
             + (t * ray.dir).abs().element_sum()
             + x.abs().element_sum();
-        let n = self.points.len();
-        let s: Vec<W> = (0..n)
-            .map(|i| W::of(self.points.point_arg(i, x, x_mag)))
-            .collect();
-        let floor = s.iter().fold(f64::NEG_INFINITY, |m, w| m.max(w.lo));
-        let top = s.iter().fold(f64::NEG_INFINITY, |m, w| m.max(w.hi));
-        let delta = W::new(floor, top);
-        let mut f = Acc::default();
-        for (i, &si) in s.iter().enumerate() {
-            let (p, c) = self.part_range(si, delta);
-            let g = self.ripple.map(|rp| Self::g_range(rp, si));
-            f.add(Self::partials(self.points.weight(i), si, p, c, g).0);
+        thread_local! {
+            static ARGS: RefCell<Vec<W>> = const { RefCell::new(Vec::new()) };
         }
-        sum_interval(f.lo, f.hi, f.mag, n as f64)
+        let n = self.points.len();
+        ARGS.with_borrow_mut(|s| {
+            s.clear();
+            s.extend((0..n).map(|i| W::of(self.points.point_arg(i, x, x_mag))));
+            let floor = s.iter().fold(f64::NEG_INFINITY, |m, w| m.max(w.lo));
+            let top = s.iter().fold(f64::NEG_INFINITY, |m, w| m.max(w.hi));
+            let delta = W::new(floor, top);
+            let mut f = Acc::default();
+            for (i, &si) in s.iter().enumerate() {
+                let (p, c) = self.part_range(si, delta);
+                let g = self.ripple.map(|rp| Self::g_range(rp, si));
+                f.add(Self::partials(self.points.weight(i), si, p, c, g).0);
+            }
+            sum_interval(f.lo, f.hi, f.mag, n as f64)
+        })
     }
 
     /// The sum's value and its gradient factors at `x`: (S, Σ T_s ∇s_i + T_δ ∇δ).
     fn at(&self, x: DVec3) -> (f64, DVec3) {
         let n = self.points.len();
+        // Two passes over the points (d_max first), so that nothing is allocated.
         let (mut delta, mut far) = (f64::NEG_INFINITY, 0);
-        let pts: Vec<(DVec3, f64, f64)> = (0..n).map(|i| self.points.point(i, x)).collect();
-        for (i, p) in pts.iter().enumerate() {
-            if p.1 > delta {
-                (delta, far) = (p.1, i);
+        for i in 0..n {
+            let s = self.points.point(i, x).1;
+            if s > delta {
+                (delta, far) = (s, i);
             }
         }
         let (mut v, mut grad, mut dd) = (0.0, DVec3::ZERO, 0.0);
-        for (i, &(r, s, gs)) in pts.iter().enumerate() {
+        for i in 0..n {
+            let (r, s, gs) = self.points.point(i, x);
             let (p, c) = self.part_at(s, delta);
             let g = self.ripple.map(|rp| Self::g_at(rp, s));
             let (t, ts, td) = Self::partials(self.points.weight(i), s, p, c, g);
@@ -363,7 +369,7 @@ impl GseSum {
             grad += r * (ts * gs);
             dd += td;
         }
-        let (r, _, gs) = pts[far];
+        let (r, _, gs) = self.points.point(far, x);
         (v, grad + r * (dd * gs))
     }
 

@@ -76,6 +76,16 @@ pub enum RootKind {
     Reference,
 }
 
+impl std::fmt::Display for RootKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RootKind::Terms(shape) => write!(f, "the engine's {shape} terms"),
+            RootKind::Field => f.write_str("F's own enclosure"),
+            RootKind::Reference => f.write_str("F's generic Dual<Interval> enclosure"),
+        }
+    }
+}
+
 impl RootFn {
     /// The fastest sound root function of `field`.
     pub fn of(field: &AnyField) -> RootFn {

@@ -89,7 +89,7 @@ pub trait TermShape: Clone + Debug + PartialEq + Send + Sync {
 /// upward. (An ulp step by `next_down` would do too, at several times the instructions.) An
 /// overflowed bound is brought back to the largest finite number on the safe side, so that
 /// [+∞, +∞] never stands for a huge finite value.
-#[inline]
+#[inline(always)]
 pub fn widen(x: f64, up: bool) -> f64 {
     if !x.is_finite() {
         return match (x == f64::INFINITY, x == f64::NEG_INFINITY, up) {
@@ -109,7 +109,7 @@ pub fn widen(x: f64, up: bool) -> f64 {
 /// and fl(x − ẽ) ≤ x − ẽ + u(|x| + ẽ). That is ≤ x − e once 8u·e ≥ 3u·e + u·ẽ + (tiny) and
 /// 4u|x| ≥ u|x| (plus tiny): both hold with room to spare; η covers an underflowed product.
 /// An infinite bound is brought back as in [`widen`].
-#[inline]
+#[inline(always)]
 pub fn widen_by(x: f64, rel: f64, abs: f64, up: bool) -> f64 {
     if !x.is_finite() {
         return widen(x, up);

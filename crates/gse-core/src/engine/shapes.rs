@@ -101,7 +101,7 @@ impl InversePower {
 
     /// s^(−k−extra), as a power of 1/s; small integer powers as products (libm's powi is an
     /// out-of-line call).
-    #[inline]
+    #[inline(always)]
     fn pow_neg(&self, s: f64, extra: i32) -> f64 {
         match self.k_int.map(|k| k + extra) {
             Some(n) => {
@@ -122,7 +122,7 @@ impl InversePower {
     }
 
     /// h(s).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn h(&self, s: f64) -> f64 {
         if s == 0.0 {
             return f64::NEG_INFINITY;
@@ -131,7 +131,7 @@ impl InversePower {
     }
 
     /// h'(s) and the absolute part of its error bound.
-    #[inline]
+    #[inline(always)]
     fn dh(&self, s: f64) -> (f64, f64) {
         if s == 0.0 {
             return (f64::INFINITY, 0.0);
@@ -140,7 +140,7 @@ impl InversePower {
     }
 
     /// h' from the power p = s^(−k−1), with its absolute error part.
-    #[inline]
+    #[inline(always)]
     fn dh_from(&self, p: f64, s: f64) -> (f64, f64) {
         let one_minus_k = 1.0 - self.k;
         let abs = 3.0 * U * one_minus_k.abs() * s * p;
@@ -151,7 +151,7 @@ impl InversePower {
     }
 
     /// h(s) and h'(s) (with h''s absolute error part), sharing one division for small k.
-    #[inline]
+    #[inline(always)]
     fn h_dh(&self, s: f64) -> (f64, (f64, f64)) {
         if s == 0.0 {
             return (f64::NEG_INFINITY, (f64::INFINITY, 0.0));
@@ -176,14 +176,27 @@ impl InversePower {
         (p * (s - 1.0), self.dh_from(q, s))
     }
 
-    #[inline]
+    /// x widened down by the relative term error and an absolute error `abs`. `term_err` is
+    /// twice the derived relative error and `abs` 1.5 times the derived absolute one, so the
+    /// widening's own two roundings (each ≤ u of numbers at most |x| + abs) are inside the
+    /// slack; an infinite bound goes through [`widen`].
+    #[inline(always)]
     fn down(&self, x: f64, abs: f64) -> f64 {
-        widen_by(x, self.term_err, abs, false)
+        if x.is_finite() {
+            x - self.term_err * x.abs() - abs
+        } else {
+            widen(x, false)
+        }
     }
 
-    #[inline]
+    /// x widened up likewise.
+    #[inline(always)]
     fn up(&self, x: f64, abs: f64) -> f64 {
-        widen_by(x, self.term_err, abs, true)
+        if x.is_finite() {
+            x + self.term_err * x.abs() + abs
+        } else {
+            widen(x, true)
+        }
     }
 }
 
@@ -191,13 +204,13 @@ impl TermShape for InversePower {
     type Param = ();
     const ARG: Arg = Arg::Distance;
 
-    #[inline]
+    #[inline(always)]
     fn at(&self, _: (), s: f64) -> (f64, f64) {
         let (h, (dh, _)) = self.h_dh(s);
         (h, dh)
     }
 
-    #[inline]
+    #[inline(always)]
     fn ranges(&self, _: (), lo: f64, hi: f64) -> (Span, Span) {
         let ((ha, (da, ea)), (hb, (db, eb))) = (self.h_dh(lo), self.h_dh(hi));
         let (h_min, mut h_max) = (ha.min(hb), ha.max(hb));
@@ -216,7 +229,7 @@ impl TermShape for InversePower {
         )
     }
 
-    #[inline]
+    #[inline(always)]
     fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
         let (a, b) = (self.h(lo), self.h(hi));
         let (min, mut max) = (a.min(b), a.max(b));
@@ -235,17 +248,17 @@ impl TermShape for Linear {
     type Param = ();
     const ARG: Arg = Arg::Distance;
 
-    #[inline]
+    #[inline(always)]
     fn at(&self, _: (), s: f64) -> (f64, f64) {
         (s - 1.0, 1.0)
     }
 
-    #[inline]
+    #[inline(always)]
     fn ranges(&self, p: (), lo: f64, hi: f64) -> (Span, Span) {
         (self.value_range(p, lo, hi), (1.0, 1.0))
     }
 
-    #[inline]
+    #[inline(always)]
     fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
         (widen(lo - 1.0, false), widen(hi - 1.0, true))
     }
@@ -290,7 +303,7 @@ fn deficit_bounds(x: f64) -> Span {
 }
 
 impl BlinnTerm {
-    #[inline]
+    #[inline(always)]
     fn exponent(p: f64, s: f64) -> f64 {
         p * (s - 1.0)
     }
@@ -300,13 +313,13 @@ impl TermShape for BlinnTerm {
     type Param = f64;
     const ARG: Arg = Arg::SquaredDistance;
 
-    #[inline]
+    #[inline(always)]
     fn at(&self, p: f64, s: f64) -> (f64, f64) {
         let e = Self::exponent(p, s).exp();
         (e, p * e)
     }
 
-    #[inline]
+    #[inline(always)]
     fn ranges(&self, p: f64, lo: f64, hi: f64) -> (Span, Span) {
         // h decreasing, h' = B h increasing (B < 0).
         let (at_lo, at_hi) = (
@@ -319,7 +332,7 @@ impl TermShape for BlinnTerm {
         )
     }
 
-    #[inline]
+    #[inline(always)]
     fn value_range(&self, p: f64, lo: f64, hi: f64) -> Span {
         (
             exp_bounds(Self::exponent(p, hi)).0,
@@ -329,13 +342,13 @@ impl TermShape for BlinnTerm {
 
     const COMPLEMENT: bool = true;
 
-    #[inline]
+    #[inline(always)]
     fn complement_at(&self, p: f64, s: f64) -> (f64, f64) {
         let x = Self::exponent(p, s);
         (-x.exp_m1(), -p * x.exp())
     }
 
-    #[inline]
+    #[inline(always)]
     fn complement_ranges(&self, p: f64, lo: f64, hi: f64) -> (Span, Span) {
         // 1 − h increasing, −h' = |B| h decreasing.
         let (x_lo, x_hi) = (Self::exponent(p, lo), Self::exponent(p, hi));
@@ -359,13 +372,13 @@ const WYVILL_ERR: f64 = 8.0 * U;
 
 impl WyvillTerm {
     /// C(q) and C'(q) for q ∈ [0, 1].
-    #[inline]
+    #[inline(always)]
     fn c_dc(q: f64) -> (f64, f64) {
         let m = 1.0 - q;
         (m * m * (9.0 - 4.0 * q) / 9.0, m * (12.0 * q - 22.0) / 9.0)
     }
 
-    #[inline]
+    #[inline(always)]
     fn c(q: f64) -> f64 {
         let m = 1.0 - q;
         m * m * (9.0 - 4.0 * q) / 9.0
@@ -376,12 +389,12 @@ impl TermShape for WyvillTerm {
     type Param = ();
     const ARG: Arg = Arg::SquaredDistance;
 
-    #[inline]
+    #[inline(always)]
     fn at(&self, _: (), s: f64) -> (f64, f64) {
         Self::c_dc(s.min(1.0))
     }
 
-    #[inline]
+    #[inline(always)]
     fn ranges(&self, _: (), lo: f64, hi: f64) -> (Span, Span) {
         // C decreasing, C' increasing on [0, 1]; both constant (0) beyond.
         let ((c_a, d_a), (c_b, d_b)) = (Self::c_dc(lo.min(1.0)), Self::c_dc(hi.min(1.0)));
@@ -392,7 +405,7 @@ impl TermShape for WyvillTerm {
         )
     }
 
-    #[inline]
+    #[inline(always)]
     fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
         let w = |x: f64, up: bool| widen_by(x, WYVILL_ERR, ETA, up);
         (
@@ -401,12 +414,12 @@ impl TermShape for WyvillTerm {
         )
     }
 
-    #[inline]
+    #[inline(always)]
     fn cutoff(&self, _: ()) -> f64 {
         1.0
     }
 
-    #[inline]
+    #[inline(always)]
     fn tail(&self, _: ()) -> (Span, Span) {
         ((0.0, 0.0), (0.0, 0.0))
     }

@@ -106,19 +106,33 @@ pub(super) struct Segment<'a> {
     speed: f64,
     /// |v|₁.
     v1: f64,
+    /// The point-independent parts of the error bounds: 2u|a|·|v|₁ and 2u|b|·|v|₁ (the ends'
+    /// distances), 16u|a|·|v|² and 16u|b|·|v|² (the slope's numerator), |a| + |b|.
+    end_a: f64,
+    end_b: f64,
+    num_a: f64,
+    num_b: f64,
+    ab: f64,
 }
 
 impl Segment<'_> {
     /// The segment `t` of `ray`.
     pub(super) fn new(ray: &Ray, t: Interval) -> Segment<'_> {
         let vv = ray.dir.length_squared();
+        let (a, b) = (t.lo(), t.hi());
+        let v1 = ray.dir.abs().element_sum();
         Segment {
             ray,
-            a: t.lo(),
-            b: t.hi(),
+            a,
+            b,
             vv,
             speed: vv.sqrt() * (1.0 + 4.0 * U),
-            v1: ray.dir.abs().element_sum(),
+            v1,
+            end_a: 2.0 * U * a.abs() * v1,
+            end_b: 2.0 * U * b.abs() * v1,
+            num_a: 16.0 * U * a.abs() * vv,
+            num_b: 16.0 * U * b.abs() * vv,
+            ab: a.abs() + b.abs(),
         }
     }
 }
@@ -218,7 +232,7 @@ impl<S: TermShape> TermSum<S> {
     };
 
     /// World distance bounds [lo, hi] (lo ≥ 0) as the argument's bounds in units.
-    #[inline]
+    #[inline(always)]
     fn in_units(&self, i: usize, lo: f64, hi: f64) -> Span {
         let (lo, hi) = match S::ARG {
             Arg::Distance => (lo, hi),
@@ -259,11 +273,14 @@ impl<S: TermShape> TermSum<S> {
         let w1 = w.abs().element_sum();
         let at = |s: f64| (w + v * s).length();
         let (da, db) = (at(a), at(b));
-        let end_err = |s: f64, d: f64| 2.0 * U * (w1 + s.abs() * seg.v1) + 8.0 * U * d + ETA;
-        let (ea, eb) = (end_err(a, da), end_err(b, db));
+        let w_err = 2.0 * U * w1 + ETA;
+        let (ea, eb) = (
+            w_err + seg.end_a + 8.0 * U * da,
+            w_err + seg.end_b + 8.0 * U * db,
+        );
         let wv = w.dot(v);
         let vertex = -wv / vv;
-        let slack = 1e-9 * (vertex.abs() + a.abs() + b.abs());
+        let slack = 1e-9 * (vertex.abs() + seg.ab);
         let near = if vertex < a - slack {
             da - ea
         } else if vertex > b + slack {
@@ -277,26 +294,27 @@ impl<S: TermShape> TermSum<S> {
         // The larger distance error, for the slope's quotient.
         let err = ea.max(eb);
         // The slope's numerator w·v + s|v|², and its error bound.
-        let num = |s: f64| (wv + s * vv, 16.0 * U * (w1 * seg.v1 + s.abs() * vv));
+        let wv_err = 16.0 * U * w1 * seg.v1;
+        let num = |s: f64, e: f64| (wv + s * vv, wv_err + e);
         let slope = match S::ARG {
             Arg::Distance => {
                 // d'(s) = num / d(s), non-decreasing. With d̃ within ε of d and |num| ≤ |v|(d + ε),
                 // |num/d̃ − num/d| ≤ |v|·ε·(d + ε)/(d(d − ε)) ≤ 2|v|ε/d once d ≥ 3ε: the 2e below.
                 // Nearer the point only |d'| ≤ |v| is used.
-                let quotient = |s: f64, ds: f64| -> Span {
+                let quotient = |s: f64, ds: f64, s_err: f64| -> Span {
                     if ds <= 4.0 * err {
                         return (-speed, speed);
                     }
-                    let (n, ne) = num(s);
+                    let (n, ne) = num(s, s_err);
                     let e = (ne + speed * err) / ds;
                     let m = n / ds;
                     ((m - 2.0 * e).max(-speed), (m + 2.0 * e).min(speed))
                 };
-                (quotient(a, da).0, quotient(b, db).1)
+                (quotient(a, da, seg.num_a).0, quotient(b, db, seg.num_b).1)
             }
             // q'(s) = 2 num(s), linear in s.
             Arg::SquaredDistance => {
-                let ((na, ea), (nb, eb)) = (num(a), num(b));
+                let ((na, ea), (nb, eb)) = (num(a, seg.num_a), num(b, seg.num_b));
                 (2.0 * (na - 2.0 * ea), 2.0 * (nb + 2.0 * eb))
             }
         };
@@ -321,7 +339,7 @@ impl<S: TermShape> TermSum<S> {
 
     /// The argument's bounds at the exact point x (rounded from a computation at magnitude
     /// `x_mag`).
-    #[inline]
+    #[inline(always)]
     pub(super) fn point_arg(&self, i: usize, x: DVec3, x_mag: f64) -> Span {
         let d = self.offset_of(i, x).length();
         let err = 2.0 * U * x_mag + 8.0 * U * d + ETA;
@@ -340,7 +358,7 @@ impl<S: TermShape> TermSum<S> {
     }
 
     /// h and h' over [lo, hi], or the tail beyond the cut-off.
-    #[inline]
+    #[inline(always)]
     fn term_ranges(&self, i: usize, lo: f64, hi: f64) -> (Span, Span) {
         let p = self.params[i];
         if lo >= self.shape.cutoff(p) {
@@ -351,7 +369,7 @@ impl<S: TermShape> TermSum<S> {
     }
 
     /// h over [lo, hi], or the tail's.
-    #[inline]
+    #[inline(always)]
     fn value_range(&self, i: usize, lo: f64, hi: f64) -> Span {
         let p = self.params[i];
         if lo >= self.shape.cutoff(p) {
@@ -412,7 +430,7 @@ impl<S: TermShape> TermSum<S> {
     }
 
     /// The value's enclosure from each term's argument bounds `arg(i)`.
-    #[inline]
+    #[inline(always)]
     fn value_from(&self, arg: impl Fn(usize) -> Span) -> Interval {
         let mut f = Acc::default();
         let mut held: Option<(usize, Span, Span)> = None;
