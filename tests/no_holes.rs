@@ -140,3 +140,43 @@ fn at_256_px_the_interval_solver_matches_the_reference() {
     }
     assert_eq!(failures.len(), 0, "{failures:#?}");
 }
+
+/// The shell bounds of a model with a negative weight (`gse_core`'s `shells.rs`) at least halve
+/// the ray length searched per primary ray on the default scene, against the far-field ball
+/// that bounded it before; the comparisons above (and at 256 px) judge them against the
+/// reference, which searches the whole far-field ball.
+#[test]
+fn shell_bounds_halve_the_searched_length_on_the_default_scene() {
+    use gse_core::{AnyField, Bounds, Field};
+    let (_, scene) = bundled_scenes()
+        .into_iter()
+        .find(|(n, _)| n == "default")
+        .expect("default.toml");
+    let AnyField::Gse(m) = &scene.objects[0].field else {
+        panic!("default is a GSE model")
+    };
+    let shells = m.bounds().expect("bounded");
+    let far = Bounds::new(vec![gse_core::far_field_ball(m).expect("a far-field ball")]);
+    let camera = gse_render::camera::Camera::new(&scene.camera, 128, 128);
+    let whole = gse_interval::Interval::new(0.0, f64::INFINITY).unwrap();
+    let (mut before, mut after, mut out) = (0.0, 0.0, Vec::new());
+    for j in 0..128 {
+        for i in 0..128 {
+            let ray = camera.pixel_ray(i, j);
+            let len = |b: &Bounds, out: &mut Vec<gse_interval::Interval>| {
+                b.clip_into(&ray, whole, out);
+                out.iter().map(|s| s.width()).sum::<f64>() * ray.dir.length()
+            };
+            before += len(&far, &mut out);
+            after += len(&shells, &mut out);
+        }
+    }
+    let n = 128.0 * 128.0;
+    println!(
+        "mean searched length per primary ray on default: far-field ball {:.3}, shell bounds {:.3} ({:.0} %)",
+        before / n,
+        after / n,
+        100.0 * after / before
+    );
+    assert!(after <= 0.5 * before, "{after} vs {before}");
+}

@@ -81,17 +81,37 @@ impl Ball {
     }
 }
 
-/// A union of balls outside which the field has no zero. See the module docs.
+/// A union of balls outside which the field has no zero, optionally cut down to the inside of
+/// one more ball. See the module docs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bounds {
     balls: Vec<Ball>,
+    within: Option<Ball>,
 }
 
 impl Bounds {
     /// A union of balls (at least one).
     pub fn new(balls: Vec<Ball>) -> Bounds {
         debug_assert!(!balls.is_empty());
-        Bounds { balls }
+        Bounds {
+            balls,
+            within: None,
+        }
+    }
+
+    /// The union of `balls` inside `within`: for a field with no zero outside `within` and none
+    /// inside `within` but outside the union.
+    pub fn within(balls: Vec<Ball>, within: Ball) -> Bounds {
+        debug_assert!(!balls.is_empty());
+        Bounds {
+            balls,
+            within: Some(within),
+        }
+    }
+
+    /// The ball the union is cut down to, if any.
+    pub fn outer(&self) -> Option<Ball> {
+        self.within
     }
 
     /// The balls.
@@ -99,13 +119,18 @@ impl Bounds {
         &self.balls
     }
 
-    /// Whether `x` lies in the union.
+    /// Whether `x` lies in the union (and inside the outer ball).
     pub fn contains(&self, x: DVec3) -> bool {
-        self.balls.iter().any(|b| b.contains(x))
+        self.within.is_none_or(|w| w.contains(x)) && self.balls.iter().any(|b| b.contains(x))
     }
 
-    /// One ball holding the whole union (centred on the balls' bounding box).
+    /// One ball holding the whole region: the outer ball where there is one (the union was
+    /// proven inside it, and it is what a search of the whole extent should cover), else one
+    /// centred on the balls' bounding box.
     pub fn enclosing_ball(&self) -> Ball {
+        if let Some(w) = self.within {
+            return w;
+        }
         let (lo, hi) = self.balls.iter().fold(
             (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
             |(lo, hi), b| (lo.min(b.centre - b.radius), hi.max(b.centre + b.radius)),
@@ -123,6 +148,18 @@ impl Bounds {
     /// and disjoint, appended to `out` (which is cleared first; reuse it to avoid allocating).
     pub fn clip_into(&self, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
         out.clear();
+        let range = match self.within {
+            None => range,
+            Some(w) => match w.clip(ray) {
+                Some((t0, t1)) => {
+                    range.intersection(Interval::new(t0, t1).unwrap_or(Interval::EMPTY))
+                }
+                None => return,
+            },
+        };
+        if range.is_empty() {
+            return;
+        }
         for b in &self.balls {
             push_chord(b, ray, range, out);
         }

@@ -196,7 +196,7 @@ impl Field for GseModel {
                 .collect();
             return Some(Bounds::new(balls));
         }
-        self.far_field_bounds()
+        crate::shells::shell_bounds(self).or_else(|| self.far_field_bounds())
     }
 }
 

@@ -40,6 +40,7 @@ mod object;
 mod ray;
 pub mod rng;
 pub mod scene;
+mod shells;
 mod soft;
 mod tight_balls;
 

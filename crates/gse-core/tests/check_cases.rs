@@ -282,3 +282,76 @@ fn the_root_function_is_not_nan_at_a_zero_weight_gravity_point() {
     assert!(g.is_finite() && g.length() > 0.0, "∇S = {g}");
     assert_eq!(root.value(at).signum(), m.value(at).signum());
 }
+
+/// Models with negative weights for the shell bounds: a few points, k > 1, no bumps.
+fn mixed_inverse_power() -> impl Strategy<Value = GseModel> {
+    (
+        prop::collection::vec((vec3(0.6), 0.5..1.0f64), 2..8),
+        prop::collection::vec((vec3(0.6), -0.5..-0.05f64), 1..3),
+        0.4..1.2f64,
+        1.5..3.0f64,
+    )
+        .prop_filter_map("degenerate model", |(pos, neg, d, k)| {
+            let pts = pos
+                .into_iter()
+                .chain(neg)
+                .map(|(p, w)| GravityPoint::new(p, w).ok())
+                .collect::<Option<Vec<_>>>()?;
+            let shape = ShapeFn::new(ShapeFamily::InversePower, k).ok()?;
+            GseModel::new(pts, d, shape, BumpFn::None).ok()
+        })
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 200, failure_persistence: None, ..Config::default() })]
+
+    /// Outside the shell bounds but inside their outer (far-field) ball, F is never certified
+    /// ≤ 0: no surface point lies outside the bound. Points are sampled densely near the
+    /// balls' edges, where a radius that is too small would show first.
+    #[test]
+    fn no_surface_lies_outside_the_shell_bounds(model in mixed_inverse_power(), seed in 0u64..1000) {
+        let bounds = model.bounds();
+        // Only the models that get shell bounds test them (proptest fails if too few do).
+        prop_assume!(bounds.as_ref().is_some_and(|b| b.outer().is_some()));
+        let bounds = bounds.unwrap();
+        let outer = bounds.outer().unwrap();
+        let mut rng = gse_core::rng::SplitMix64::new(seed);
+        let ray = |x: DVec3| gse_core::Ray::new(x, DVec3::X);
+        let mut outside = 0;
+        for i in 0..3000 {
+            let x = if i % 2 == 0 {
+                // Just outside one of the balls.
+                let b = bounds.balls()[i / 2 % bounds.balls().len()];
+                let dir = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+                    .normalize_or(DVec3::X);
+                b.centre + dir * b.radius * (1.0 + 1e-3 * rng.next_f64())
+            } else {
+                let dir = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                outer.centre + dir * outer.radius / 3f64.sqrt()
+            };
+            if bounds.contains(x) || !outer.contains(x) {
+                continue;
+            }
+            outside += 1;
+            let f = model.value_enclosure(&ray(x), 0.0);
+            prop_assert!(f.is_empty() || f.hi() > 0.0, "F({x}) ∈ {f} outside the bounds");
+        }
+        prop_assert!(outside > 0);
+    }
+}
+
+#[test]
+fn the_default_scene_gets_shell_bounds_inside_its_far_field_ball() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
+    let scene = gse_core::scene::Scene::load(&path).unwrap();
+    let AnyField::Gse(m) = &scene.objects[0].field else {
+        panic!("default is a GSE model")
+    };
+    let bounds = m.bounds().expect("bounded");
+    let far = gse_core::far_field_ball(m).expect("a far-field ball");
+    assert_eq!(bounds.outer(), Some(far));
+    assert!(
+        bounds.balls().iter().all(|b| b.radius < 0.5 * far.radius),
+        "{bounds:?}"
+    );
+}

@@ -99,6 +99,11 @@ impl InversePower {
         shape
     }
 
+    /// Where h peaks, s* = k / (k − 1) (∞ for k ≤ 1, where h has no maximum).
+    pub(crate) fn peak(&self) -> f64 {
+        self.peak
+    }
+
     /// s^(−k−extra), as a power of 1/s; small integer powers as products (libm's powi is an
     /// out-of-line call).
     #[inline(always)]
