@@ -1,6 +1,7 @@
-//! Edit latency of the editor on `grid64` in a 1280×800 window: the time from an edit (a weight
-//! change through its slider) to the first coarse pass being shown, and to the full-resolution
-//! frame. Runs the real app headless through egui_kittest; prints the numbers the README quotes.
+//! Edit latency of the editor in a 1280×800 window: the time from an edit (a weight change
+//! through its slider) to the first coarse pass being shown, and to the full-resolution frame.
+//! Runs the real app headless through egui_kittest; prints the numbers the README quotes.
+//! `grid64` and its point 5 by default; `GSE_EDIT_SCENE=default GSE_EDIT_POINT=1` for another.
 
 use eframe::egui;
 use egui::accesskit::Role;
@@ -12,7 +13,12 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 fn main() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/grid64.toml");
+    let name = std::env::var("GSE_EDIT_SCENE").unwrap_or_else(|_| "grid64".into());
+    let point = std::env::var("GSE_EDIT_POINT").unwrap_or_else(|_| "5".into());
+    let slider = format!("weight of point {point}");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes")
+        .join(format!("{name}.toml"));
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
@@ -32,7 +38,7 @@ fn main() {
     for k in 0..8 {
         let w = if k % 2 == 0 { 0.8 } else { 1.0 };
         let start = Instant::now();
-        h.get_by_role_and_label(Role::Slider, "weight of point 5")
+        h.get_by_role_and_label(Role::Slider, &slider)
             .set_value_accesskit(w);
         h.step();
         wait(&mut h, &|a| a.timings().0.is_some());
@@ -54,7 +60,7 @@ fn main() {
     let (wl, _) = ms(&worker_full);
     let size = h.state().view_image().size;
     println!(
-        "grid64, 1280x800 window ({}x{} px view), {} edits",
+        "{name}, 1280x800 window ({}x{} px view), {} edits",
         size[0],
         size[1],
         first.len()
