@@ -35,11 +35,7 @@ struct Kind {
 fn gse(rng: &mut SplitMix64, n: usize, shape: ShapeFn, bump: BumpFn, mixed: bool) -> AnyField {
     let points = (0..n)
         .map(|i| {
-            let p = DVec3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            );
+            let p = uniform(rng, 1.0);
             let w = if mixed && i % 3 == 1 {
                 -rng.range(0.1, 0.6)
             } else {
@@ -91,11 +87,7 @@ fn kinds() -> Vec<Kind> {
     let blinn = |rng: &mut SplitMix64, b: f64| {
         let atoms = (0..6)
             .map(|_| {
-                let c = DVec3::new(
-                    rng.range(-1.0, 1.0),
-                    rng.range(-1.0, 1.0),
-                    rng.range(-1.0, 1.0),
-                );
+                let c = uniform(rng, 1.0);
                 BlinnAtom::new(c, rng.range(0.3, 0.8), b * rng.range(0.5, 1.5)).unwrap()
             })
             .collect();
@@ -111,11 +103,7 @@ fn kinds() -> Vec<Kind> {
     });
     let atoms = (0..6)
         .map(|i| {
-            let c = DVec3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            );
+            let c = uniform(&mut rng, 1.0);
             let s = if i % 3 == 1 {
                 -0.4
             } else {
@@ -171,6 +159,21 @@ fn generic(field: &AnyField, root: &RootFn, ray: &Ray, t: Interval) -> Dual<Inte
     Dual::new(f.f, f.df) / factor(field, root, x)
 }
 
+/// Fails with the first few failures, if there are any.
+fn assert_none_failed(failures: &[String]) {
+    assert!(
+        failures.is_empty(),
+        "{} failures, first: {:#?}",
+        failures.len(),
+        &failures[..failures.len().min(8)]
+    );
+}
+
+/// A point with coordinates uniform in [−r, r].
+fn uniform(rng: &mut SplitMix64, r: f64) -> DVec3 {
+    DVec3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-r, r))
+}
+
 /// Narrow enough that containing it is a test of the bound, not of luck.
 fn narrow(x: Interval) -> bool {
     x.is_bounded() && x.width() <= 1e-9 * (1.0 + x.mag())
@@ -188,17 +191,8 @@ fn agrees(_root: &RootFn) -> fn(Interval, Interval) -> bool {
 fn rays(rng: &mut SplitMix64, count: usize, distance: f64) -> Vec<Ray> {
     (0..count)
         .map(|_| {
-            let dir = DVec3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            )
-            .normalize_or(DVec3::X);
-            let aim = DVec3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            );
+            let dir = uniform(rng, 1.0).normalize_or(DVec3::X);
+            let aim = uniform(rng, 1.0);
             Ray::new(aim - dir * distance, dir)
         })
         .collect()
@@ -268,12 +262,7 @@ fn every_kind_holds_the_independent_reference() {
         checked > 100_000,
         "the reference decides most samples: {checked}"
     );
-    assert!(
-        failures.is_empty(),
-        "{} failures, first: {:#?}",
-        failures.len(),
-        &failures[..failures.len().min(8)]
-    );
+    assert_none_failed(&failures);
 }
 
 #[test]
@@ -283,22 +272,13 @@ fn box_enclosures_hold_the_reference_inside_the_box() {
         let root = RootFn::of(&kind.field);
         let mut rng = SplitMix64::new(8);
         for _ in 0..200 {
-            let c = DVec3::new(
-                rng.range(-1.5, 1.5),
-                rng.range(-1.5, 1.5),
-                rng.range(-1.5, 1.5),
-            );
+            let c = uniform(&mut rng, 1.5);
             let half = DVec3::splat(10f64.powf(rng.range(-6.0, 0.0)));
             let Some(cell) = root.enclose_cell(c - half, c + half) else {
                 continue;
             };
             for _ in 0..16 {
-                let x = c + half
-                    * DVec3::new(
-                        rng.range(-1.0, 1.0),
-                        rng.range(-1.0, 1.0),
-                        rng.range(-1.0, 1.0),
-                    );
+                let x = c + half * uniform(&mut rng, 1.0);
                 let ray = Ray::new(x, DVec3::X);
                 let r = reference(&kind.field, &root, &ray, 0.0);
                 if narrow(r.v) && cell.intersection(r.v).is_empty() {
@@ -310,12 +290,7 @@ fn box_enclosures_hold_the_reference_inside_the_box() {
             }
         }
     }
-    assert!(
-        failures.is_empty(),
-        "{} failures, first: {:#?}",
-        failures.len(),
-        &failures[..failures.len().min(8)]
-    );
+    assert_none_failed(&failures);
 }
 
 #[test]
@@ -347,12 +322,7 @@ fn enclosures_shrink_with_the_segment() {
             }
         }
     }
-    assert!(
-        failures.is_empty(),
-        "{} failures, first: {:#?}",
-        failures.len(),
-        &failures[..failures.len().min(8)]
-    );
+    assert_none_failed(&failures);
 }
 
 #[test]

@@ -29,7 +29,7 @@
 //! 8u of that; the sum as in [`TermSum`](super::TermSum).
 
 use super::shape::widen;
-use super::sum::{ArgRange, Segment, sum_interval};
+use super::sum::{Acc, ArgRange, Segment};
 use super::wide::{ENTIRE, W};
 use super::{InversePower, Linear, TermShape, TermSum};
 use crate::field::Enclosure;
@@ -298,16 +298,15 @@ impl GseSum {
                 let (p, c) = self.part_range(s, delta);
                 let g = self.ripple.map(|rp| Self::g_range(rp, s));
                 let (v, ts, td) = Self::partials(self.points.weight(i), s, p, c, g);
-                f.add(v);
-                df.add(ts.mul(W::of(r.slope)));
-                dd.add(td);
+                f.add(v.span());
+                df.add(ts.mul(W::of(r.slope)).span());
+                dd.add(td.span());
             }
-            let n = self.points.len() as f64;
-            let dd = sum_interval(dd.lo, dd.hi, dd.mag, n);
-            df.add(W::new(dd.lo(), dd.hi()).mul(ddelta));
+            let dd = dd.interval(self.points.len());
+            df.add(W::new(dd.lo(), dd.hi()).mul(ddelta).span());
             Enclosure {
-                f: sum_interval(f.lo, f.hi, f.mag, n),
-                df: sum_interval(df.lo, df.hi, df.mag, n + 1.0),
+                f: f.interval(self.points.len()),
+                df: df.interval(self.points.len() + 1),
             }
         });
         let m = t.mid();
@@ -342,9 +341,9 @@ impl GseSum {
             for (i, &si) in s.iter().enumerate() {
                 let (p, c) = self.part_range(si, delta);
                 let g = self.ripple.map(|rp| Self::g_range(rp, si));
-                f.add(Self::partials(self.points.weight(i), si, p, c, g).0);
+                f.add(Self::partials(self.points.weight(i), si, p, c, g).0.span());
             }
-            sum_interval(f.lo, f.hi, f.mag, n as f64)
+            f.interval(n)
         })
     }
 
@@ -425,21 +424,4 @@ fn max_distance(args: &[ArgRange]) -> (W, W) {
         ENTIRE
     };
     (value, slope)
-}
-
-/// A running sum of ranges with the magnitude its rounding is bounded by.
-#[derive(Clone, Copy, Default)]
-struct Acc {
-    lo: f64,
-    hi: f64,
-    mag: f64,
-}
-
-impl Acc {
-    fn add(&mut self, w: W) {
-        self.lo += w.lo;
-        self.hi += w.hi;
-        let m = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
-        self.mag += m(w.lo).max(m(w.hi));
-    }
 }

@@ -139,7 +139,7 @@ impl Segment<'_> {
 
 /// A running sum of ranges with the magnitude its rounding is bounded by.
 #[derive(Clone, Copy, Default)]
-struct Acc {
+pub(super) struct Acc {
     lo: f64,
     hi: f64,
     mag: f64,
@@ -147,13 +147,13 @@ struct Acc {
 
 impl Acc {
     #[inline]
-    fn add(&mut self, (lo, hi): Span) {
+    pub(super) fn add(&mut self, (lo, hi): Span) {
         self.lo += lo;
         self.hi += hi;
         self.mag += finite_mag(lo, hi);
     }
 
-    fn interval(self, n: usize) -> Interval {
+    pub(super) fn interval(self, n: usize) -> Interval {
         sum_interval(self.lo, self.hi, self.mag, n as f64)
     }
 }

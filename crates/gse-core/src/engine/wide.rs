@@ -43,6 +43,12 @@ impl W {
         W::new(lo, hi)
     }
 
+    /// The span.
+    #[inline]
+    pub fn span(self) -> Span {
+        (self.lo, self.hi)
+    }
+
     /// The exact point x.
     #[inline]
     pub fn point(x: f64) -> W {
