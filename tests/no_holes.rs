@@ -11,6 +11,16 @@ use gse_render::SolverKind;
 use gse_tests::judge::{independent_regions, judge};
 use gse_tests::{bundled_scenes, render, small};
 
+/// The most gravity points or atoms of any object in `scene`.
+fn most_points(scene: &gse_core::scene::Scene) -> usize {
+    scene
+        .objects
+        .iter()
+        .map(|o| o.field.len())
+        .max()
+        .unwrap_or(1)
+}
+
 fn mismatches(a: &[bool], b: &[bool]) -> usize {
     a.iter().zip(b).filter(|(x, y)| x != y).count()
 }
@@ -22,12 +32,7 @@ fn the_interval_solver_matches_the_certified_reference_on_every_scene() {
     for (name, scene) in bundled_scenes() {
         // The reference evaluates F's generic formula over the whole extent: for random1000's
         // thousand points that is about 3 ms an enclosure, so it is compared at 24 px.
-        let points = scene
-            .objects
-            .iter()
-            .map(|o| o.field.len())
-            .max()
-            .unwrap_or(1);
+        let points = most_points(&scene);
         let width = if points > 100 { 24 } else { 96 };
         let start = std::time::Instant::now();
         let reference =
@@ -80,12 +85,7 @@ fn the_interval_solver_has_no_holes_or_false_hits_against_the_independent_truth(
             println!("{name:<16} has bumps: not covered by the truth");
             continue;
         };
-        let points = scene
-            .objects
-            .iter()
-            .map(|o| o.field.len())
-            .max()
-            .unwrap_or(1);
+        let points = most_points(&scene);
         if points > 100 {
             println!("{name:<16} {points} points: too many for the truth in CI");
             continue;

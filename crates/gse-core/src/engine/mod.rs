@@ -216,22 +216,11 @@ fn gse_terms(m: &GseModel) -> Option<Kind> {
     if m.bump() != BumpFn::None {
         return GseSum::of(m).map(Kind::Gse);
     }
-    let terms = |param: ()| {
-        m.points()
-            .iter()
-            .filter(|p| p.weight() != 0.0)
-            .map(move |p| Term {
-                centre: p.position(),
-                weight: p.weight(),
-                unit: m.size(),
-                param,
-            })
-    };
     let one_point = m.points().len() == 1;
     match m.shape().family() {
         // One point: d_max = d_0, f = 1 for every family (SPEC §1).
-        _ if one_point => Some(Kind::Linear(TermSum::new(Linear, 0.0, terms(())))),
-        ShapeFamily::Constant => Some(Kind::Linear(TermSum::new(Linear, 0.0, terms(())))),
+        _ if one_point => Some(Kind::Linear(TermSum::new(Linear, 0.0, weighted_points(m)))),
+        ShapeFamily::Constant => Some(Kind::Linear(TermSum::new(Linear, 0.0, weighted_points(m)))),
         ShapeFamily::InversePower => Some(Kind::InversePower(inverse_power_sum(m)?)),
         ShapeFamily::Exponential | ShapeFamily::Gaussian => GseSum::of(m).map(Kind::Gse),
     }
@@ -244,8 +233,12 @@ pub(crate) fn inverse_power_sum(m: &GseModel) -> Option<TermSum<InversePower>> {
     if m.shape().family() != ShapeFamily::InversePower || m.bump() != BumpFn::None {
         return None;
     }
-    let terms = m
-        .points()
+    Some(TermSum::new(InversePower::new(k), 0.0, weighted_points(m)))
+}
+
+/// The terms of a model's points of non-zero weight, in units of d.
+fn weighted_points(m: &GseModel) -> impl Iterator<Item = Term<()>> + '_ {
+    m.points()
         .iter()
         .filter(|p| p.weight() != 0.0)
         .map(|p| Term {
@@ -253,8 +246,7 @@ pub(crate) fn inverse_power_sum(m: &GseModel) -> Option<TermSum<InversePower>> {
             weight: p.weight(),
             unit: m.size(),
             param: (),
-        });
-    Some(TermSum::new(InversePower::new(k), 0.0, terms))
+        })
 }
 
 /// Blinn's F / T = 1 − Σ e^{B_i (r_i²/R_i² − 1)}.
