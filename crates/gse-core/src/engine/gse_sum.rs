@@ -233,40 +233,56 @@ impl GseSum {
         t
     }
 
-    /// The shape part P, P_s, P_δ and the bump factor c, c' at a point.
-    fn part_at(&self, s: f64, delta: f64) -> (Partials<f64>, (f64, f64)) {
+    /// The bump factor c(δ), c'(δ) at a point: the same for every term, so computed once.
+    fn factor_at(&self, delta: f64) -> (f64, f64) {
         match &self.part {
-            Part::InversePower(shape, k) => {
-                let (h, dh) = shape.at((), s);
+            Part::InversePower(_, k) => {
                 let c = (1.0 / delta).powi(*k);
-                ((h, dh, 0.0), (c, -f64::from(*k) * c / delta))
+                (c, -f64::from(*k) * c / delta)
+            }
+            _ => (1.0, 0.0),
+        }
+    }
+
+    /// The same over a range of δ: δ^-k is decreasing in δ, [δ_hi^-k, δ_lo^-k], by outward
+    /// products of 1/δ.
+    fn factor_range(&self, delta: W) -> (W, W) {
+        match &self.part {
+            Part::InversePower(_, k) => {
+                let inv = W::point(1.0).div(delta);
+                let c = powi(inv, *k);
+                (c, c.mul(inv).mul_f(-f64::from(*k)))
+            }
+            _ => (W::point(1.0), W::point(0.0)),
+        }
+    }
+
+    /// The shape part P, P_s, P_δ at a point.
+    fn part_at(&self, s: f64, delta: f64) -> Partials<f64> {
+        match &self.part {
+            Part::InversePower(shape, _) => {
+                let (h, dh) = shape.at((), s);
+                (h, dh, 0.0)
             }
             _ => {
                 let r = (s / delta).min(1.0);
                 let (f, df) = self.f_at(r);
                 let sm1 = s - 1.0;
                 (
-                    (
-                        f * sm1,
-                        df * sm1 / delta + f,
-                        -df * sm1 * s / (delta * delta),
-                    ),
-                    (1.0, 0.0),
+                    f * sm1,
+                    df * sm1 / delta + f,
+                    -df * sm1 * s / (delta * delta),
                 )
             }
         }
     }
 
     /// The same over ranges.
-    fn part_range(&self, s: W, delta: W) -> (Partials<W>, (W, W)) {
+    fn part_range(&self, s: W, delta: W) -> Partials<W> {
         match &self.part {
-            Part::InversePower(shape, k) => {
+            Part::InversePower(shape, _) => {
                 let (h, dh) = shape.ranges((), s.lo, s.hi);
-                // δ^-k, decreasing in δ: [δ_hi^-k, δ_lo^-k], by outward products of 1/δ.
-                let inv = W::point(1.0).div(delta);
-                let c = powi(inv, *k);
-                let dc = c.mul(inv).mul_f(-f64::from(*k));
-                ((W::of(h), W::of(dh), W::point(0.0)), (c, dc))
+                (W::of(h), W::of(dh), W::point(0.0))
             }
             _ => {
                 let r = s.div(delta).clamp(0.0, 1.0);
@@ -274,7 +290,7 @@ impl GseSum {
                 let sm1 = s.add_f(-1.0);
                 let ps = df.mul(sm1).div(delta).add(f);
                 let pd = W::point(0.0).sub(df.mul(sm1).mul(s).div(delta.sqr()));
-                ((f.mul(sm1), ps, pd), (W::point(1.0), W::point(0.0)))
+                (f.mul(sm1), ps, pd)
             }
         }
     }
@@ -289,13 +305,14 @@ impl GseSum {
             args.clear();
             args.extend((0..self.points.len()).map(|i| self.points.segment_arg_ends(i, &seg)));
             let (delta, ddelta) = max_distance(args);
+            let c = self.factor_range(delta);
             // S' = Σ T_s,i s_i' + (Σ T_δ,i) δ': the δ-partials are summed before their one
             // product with δ' (each is exact for every t, so the regrouping is too, and it
             // does not multiply each term's range by δ''s separately).
             let (mut f, mut df, mut dd) = (Acc::default(), Acc::default(), Acc::default());
             for (i, r) in args.iter().enumerate() {
                 let s = W::new(r.lo, r.hi);
-                let (p, c) = self.part_range(s, delta);
+                let p = self.part_range(s, delta);
                 let g = self.ripple.map(|rp| Self::g_range(rp, s));
                 let (v, ts, td) = Self::partials(self.points.weight(i), s, p, c, g);
                 f.add(v.span());
@@ -337,9 +354,10 @@ impl GseSum {
             let floor = s.iter().fold(f64::NEG_INFINITY, |m, w| m.max(w.lo));
             let top = s.iter().fold(f64::NEG_INFINITY, |m, w| m.max(w.hi));
             let delta = W::new(floor, top);
+            let c = self.factor_range(delta);
             let mut f = Acc::default();
             for (i, &si) in s.iter().enumerate() {
-                let (p, c) = self.part_range(si, delta);
+                let p = self.part_range(si, delta);
                 let g = self.ripple.map(|rp| Self::g_range(rp, si));
                 f.add(Self::partials(self.points.weight(i), si, p, c, g).0.span());
             }
@@ -358,10 +376,11 @@ impl GseSum {
                 (delta, far) = (s, i);
             }
         }
+        let c = self.factor_at(delta);
         let (mut v, mut grad, mut dd) = (0.0, DVec3::ZERO, 0.0);
         for i in 0..n {
             let (r, s, gs) = self.points.point(i, x);
-            let (p, c) = self.part_at(s, delta);
+            let p = self.part_at(s, delta);
             let g = self.ripple.map(|rp| Self::g_at(rp, s));
             let (t, ts, td) = Self::partials(self.points.weight(i), s, p, c, g);
             v += t;
