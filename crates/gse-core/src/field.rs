@@ -20,11 +20,18 @@ pub struct Enclosure {
     pub f: Interval,
     /// Encloses the field's derivative along the ray.
     pub df: Interval,
+    /// Encloses the field at the segment's start and end, when the enclosure computed them on
+    /// the way (the engine's sums do; a monotone segment's root is certified from their signs).
+    pub ends: Option<(Interval, Interval)>,
 }
 
 impl From<Dual<Interval>> for Enclosure {
     fn from(d: Dual<Interval>) -> Enclosure {
-        Enclosure { f: d.v, df: d.d }
+        Enclosure {
+            f: d.v,
+            df: d.d,
+            ends: None,
+        }
     }
 }
 
@@ -49,6 +56,7 @@ impl Enclosure {
         Enclosure {
             f: self.f.intersection(centred),
             df: self.df,
+            ends: self.ends,
         }
     }
 }

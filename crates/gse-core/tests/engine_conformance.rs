@@ -209,6 +209,32 @@ fn segments(rng: &mut SplitMix64, distance: f64) -> Vec<Interval> {
         .collect()
 }
 
+/// Short segments around the first sign change of S along the ray near `distance` (where the
+/// solver asks for the ends' values), from 10⁻² down to 10⁻⁹ long.
+fn root_segments(root: &RootFn, ray: &Ray, distance: f64) -> Vec<Interval> {
+    let at = |i: usize| distance - 2.0 + 4.0 * i as f64 / 400.0;
+    let change = (0..400).find(|&i| {
+        let (fa, fb) = (root.along(ray, at(i)).0, root.along(ray, at(i + 1)).0);
+        fa.is_finite() && fb.is_finite() && (fa < 0.0) != (fb < 0.0)
+    });
+    let Some(i) = change else { return Vec::new() };
+    let (mut a, mut b) = (at(i), at(i + 1));
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if (root.along(ray, m).0 < 0.0) == (root.along(ray, a).0 < 0.0) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    (2..=9)
+        .map(|e| {
+            let half = 0.5 * 10f64.powi(-e);
+            Interval::new(a - half * 0.7, a + half * 1.3).unwrap()
+        })
+        .collect()
+}
+
 fn parameters(t: Interval, n: usize) -> impl Iterator<Item = f64> {
     (0..n)
         .map(move |i| t.lo() + t.width() * i as f64 / (n - 1) as f64)
@@ -222,10 +248,13 @@ fn every_kind_holds_the_independent_reference() {
     for kind in kinds() {
         let root = RootFn::of(&kind.field);
         let contains = agrees(&root);
+        let (mut ends_checked, mut crossings) = (0, 0);
         let mut rng = SplitMix64::new(7);
         for distance in [3.0, 1e6] {
             for ray in rays(&mut rng, 60, distance) {
-                for t in segments(&mut rng, distance) {
+                let near_root = root_segments(&root, &ray, distance);
+                crossings += near_root.len();
+                for t in segments(&mut rng, distance).into_iter().chain(near_root) {
                     let e = root.enclose(&ray, t);
                     for s in parameters(t, 33) {
                         let r = reference(&kind.field, &root, &ray, s);
@@ -253,9 +282,26 @@ fn every_kind_holds_the_independent_reference() {
                             ));
                         }
                     }
+                    // The ends' values, which the solver certifies a monotone segment's root by.
+                    let Some((fa, fb)) = e.ends else { continue };
+                    ends_checked += 1;
+                    for (s, end) in [(t.lo(), fa), (t.hi(), fb)] {
+                        let r = reference(&kind.field, &root, &ray, s);
+                        if narrow(r.v) && !contains(end, r.v) {
+                            failures.push(format!(
+                                "{}: end S({s}) = {} outside {end} over {t} ({ray:?})",
+                                kind.name, r.v
+                            ));
+                        }
+                    }
                 }
             }
         }
+        assert!(
+            crossings == 0 || ends_checked > 0,
+            "{}: no segment gave its ends' values",
+            kind.name
+        );
     }
     println!("{checked} reference values checked");
     assert!(

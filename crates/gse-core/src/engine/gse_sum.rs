@@ -23,14 +23,15 @@
 //! ranges (enclosures) over the same code.
 //!
 //! Rounding: distances as in [`TermSum`](super::TermSum); every arithmetic operation on ranges
-//! one ulp outward ([`W`]); exp, sin and cos through `gse_interval` (libm widened by
-//! `LIBM_ULPS`, measured, not proven); the ripple's phase ω s + θ, ω = 2π d / λ, within
+//! one ulp outward ([`W`]); exp through `gse_interval`, sin and cos through [`sin_cos`] (both
+//! libm widened by `LIBM_ULPS`, measured, not proven); the ripple's phase ω s + θ, ω = 2π d / λ, within
 //! 4u(|ω s| + |θ|) (2π, the quotient, the product and the sum, each one rounding), widened by
 //! 8u of that; the sum as in [`TermSum`](super::TermSum).
 
+use super::shape::Span;
 use super::shape::widen;
-use super::sum::{Acc, ArgRange, Segment};
-use super::wide::{ENTIRE, W};
+use super::sum::{Acc, ArgRange, PointValues, RayPoints, Segment, tighten};
+use super::wide::{ENTIRE, W, sin_cos};
 use super::{InversePower, Linear, TermShape, TermSum};
 use crate::field::Enclosure;
 use crate::model::{BumpFn, GseModel, ShapeFamily};
@@ -48,17 +49,25 @@ trait Num:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
 {
     fn cst(x: f64) -> Self;
+    /// self · c for an exact c.
+    fn scale(self, c: f64) -> Self;
 }
 
 impl Num for f64 {
     fn cst(x: f64) -> f64 {
         x
     }
+    fn scale(self, c: f64) -> f64 {
+        self * c
+    }
 }
 
 impl Num for W {
     fn cst(x: f64) -> W {
         W::point(x)
+    }
+    fn scale(self, c: f64) -> W {
+        self.mul_f(c)
     }
 }
 
@@ -205,13 +214,12 @@ impl GseSum {
     }
 
     /// g, g' over a range of s.
+    #[inline]
     fn g_range(r: Ripple, s: W) -> (W, W) {
         let p = s.mul_f(r.omega).add_f(r.theta);
         let e = 8.0 * U * (p.lo.abs().max(p.hi.abs()) + r.theta.abs());
-        let p = Interval::new(p.lo - e, p.hi + e).unwrap_or(Interval::ENTIRE);
-        let (sin, cos) = (p.sin(), p.cos());
-        let w = |x: Interval| W::new(x.lo(), x.hi());
-        (w(sin).mul_f(r.a), w(cos).mul_f(r.a).mul_f(r.omega))
+        let (sin, cos) = sin_cos(W::new(p.lo - e, p.hi + e));
+        (sin.mul_f(r.a), cos.mul_f(r.a).mul_f(r.omega))
     }
 
     /// T, T_s, T_δ from the factors (see the module docs), for f64 or ranges alike.
@@ -223,7 +231,7 @@ impl GseSum {
         g: Option<(N, N)>,
     ) -> Partials<N> {
         let (pv, ps, pd) = p;
-        let mut t = (pv * N::cst(phi), ps * N::cst(phi), pd * N::cst(phi));
+        let mut t = (pv.scale(phi), ps.scale(phi), pd.scale(phi));
         if let Some((g, dg)) = g {
             let sm1 = s - N::cst(1.0);
             let (b, bs) = (g * sm1, dg * sm1 + g);
@@ -295,15 +303,17 @@ impl GseSum {
         }
     }
 
-    /// Encloses the sum and its derivative over the segment `t` of `ray`.
+    /// Encloses the sum and its derivative over the segment `t` of `ray`; see [`tighten`] for
+    /// the point values that narrow it.
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         thread_local! {
             static ARGS: RefCell<Vec<ArgRange>> = const { RefCell::new(Vec::new()) };
         }
         let seg = Segment::new(ray, t);
+        let n = self.points.len();
         let natural = ARGS.with_borrow_mut(|args| {
             args.clear();
-            args.extend((0..self.points.len()).map(|i| self.points.segment_arg_ends(i, &seg)));
+            args.extend((0..n).map(|i| self.points.segment_arg(i, &seg)));
             let (delta, ddelta) = max_distance(args);
             let c = self.factor_range(delta);
             // S' = Σ T_s,i s_i' + (Σ T_δ,i) δ': the δ-partials are summed before their one
@@ -312,57 +322,34 @@ impl GseSum {
             let (mut f, mut df, mut dd) = (Acc::default(), Acc::default(), Acc::default());
             for (i, r) in args.iter().enumerate() {
                 let s = W::new(r.lo, r.hi);
-                let p = self.part_range(s, delta);
-                let g = self.ripple.map(|rp| Self::g_range(rp, s));
-                let (v, ts, td) = Self::partials(self.points.weight(i), s, p, c, g);
+                let (v, ts, td) = self.term_range(self.points.weight(i), s, delta, c);
                 f.add(v.span());
                 df.add(ts.mul(W::of(r.slope)).span());
                 dd.add(td.span());
             }
-            let dd = dd.interval(self.points.len());
+            let dd = dd.interval(n);
             df.add(W::new(dd.lo(), dd.hi()).mul(ddelta).span());
             Enclosure {
-                f: f.interval(self.points.len()),
-                df: df.interval(self.points.len() + 1),
+                f: f.interval(n),
+                df: df.interval(n + 1),
+                ends: None,
             }
         });
-        let m = t.mid();
-        let at_mid = self.value_enclosure(ray, m);
-        if at_mid.is_empty() || natural.df.is_empty() {
-            return natural;
-        }
-        let value = natural.f.intersection(at_mid + natural.df * (t - m));
-        Enclosure {
-            f: if value.is_empty() { natural.f } else { value },
-            df: natural.df,
-        }
+        tighten(self, ray, t, natural)
+    }
+
+    /// A term's T, T_s, T_δ over s × δ, the bump factor c(δ) given.
+    #[inline(always)]
+    fn term_range(&self, phi: f64, s: W, delta: W, c: (W, W)) -> Partials<W> {
+        let p = self.part_range(s, delta);
+        let g = self.ripple.map(|rp| Self::g_range(rp, s));
+        Self::partials(phi, s, p, c, g)
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.
     pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        let x = ray.at(t);
-        let x_mag = ray.origin.abs().element_sum()
-            + (t * ray.dir).abs().element_sum()
-            + x.abs().element_sum();
-        thread_local! {
-            static ARGS: RefCell<Vec<W>> = const { RefCell::new(Vec::new()) };
-        }
-        let n = self.points.len();
-        ARGS.with_borrow_mut(|s| {
-            s.clear();
-            s.extend((0..n).map(|i| W::of(self.points.point_arg(i, x, x_mag))));
-            let floor = s.iter().fold(f64::NEG_INFINITY, |m, w| m.max(w.lo));
-            let top = s.iter().fold(f64::NEG_INFINITY, |m, w| m.max(w.hi));
-            let delta = W::new(floor, top);
-            let c = self.factor_range(delta);
-            let mut f = Acc::default();
-            for (i, &si) in s.iter().enumerate() {
-                let p = self.part_range(si, delta);
-                let g = self.ripple.map(|rp| Self::g_range(rp, si));
-                f.add(Self::partials(self.points.weight(i), si, p, c, g).0.span());
-            }
-            f.interval(n)
-        })
+        let [f] = self.values_at(ray, [t]);
+        f
     }
 
     /// The sum's value and its gradient factors at `x`: (S, Σ T_s ∇s_i + T_δ ∇δ).
@@ -406,6 +393,41 @@ impl GseSum {
     pub fn gradient(&self, x: DVec3) -> DVec3 {
         let g = self.at(x).1;
         DVec3::select(g.is_finite_mask(), g, DVec3::ZERO)
+    }
+}
+
+impl PointValues for GseSum {
+    fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N] {
+        thread_local! {
+            static ARGS: RefCell<Vec<Span>> = const { RefCell::new(Vec::new()) };
+        }
+        let n = self.points.len();
+        let points = RayPoints::new(ray, ts);
+        ARGS.with_borrow_mut(|args| {
+            // Point j's arguments are args[i * N + j].
+            args.clear();
+            for i in 0..n {
+                args.extend(self.points.point_args(i, &points));
+            }
+            let mut out = [Interval::EMPTY; N];
+            for (j, out) in out.iter_mut().enumerate() {
+                let at = || args.iter().skip(j).step_by(N);
+                let greatest =
+                    |f: fn(&Span) -> f64| at().fold(f64::NEG_INFINITY, |m, a| m.max(f(a)));
+                let delta = W::new(greatest(|a| a.0), greatest(|a| a.1));
+                let c = self.factor_range(delta);
+                let mut f = Acc::default();
+                for (i, &s) in at().enumerate() {
+                    f.add(
+                        self.term_range(self.points.weight(i), W::of(s), delta, c)
+                            .0
+                            .span(),
+                    );
+                }
+                *out = f.interval(n);
+            }
+            out
+        })
     }
 }
 

@@ -119,10 +119,10 @@ impl InversePower {
                         let r2 = r * r;
                         r2 * r2
                     }
-                    n => r.powi(n),
+                    n => powi_out_of_line(r, n),
                 }
             }
-            None => s.powf(-(self.k + f64::from(extra))),
+            None => powf_out_of_line(s, -(self.k + f64::from(extra))),
         }
     }
 
@@ -203,6 +203,18 @@ impl InversePower {
             widen(x, true)
         }
     }
+}
+
+/// r^n for the larger integer exponents, kept out of the hot loops.
+#[inline(never)]
+fn powi_out_of_line(r: f64, n: i32) -> f64 {
+    r.powi(n)
+}
+
+/// s^e for a non-integer exponent, kept out of the hot loops.
+#[inline(never)]
+fn powf_out_of_line(s: f64, e: f64) -> f64 {
+    s.powf(e)
 }
 
 impl TermShape for InversePower {

@@ -14,8 +14,11 @@
 //! 2. **The term's range** from the shape's facts ([`TermShape::ranges`]), or its tail beyond
 //!    the shape's cut-off, without evaluating h.
 //! 3. **The sum**: w·h and w·h'·s' as interval products, accumulated in f64 and widened once.
-//! 4. Over a segment, the value is intersected with its **mean-value form**
-//!    F(m) + F'(T)·(T − m), which shrinks with the segment where the natural form does not.
+//! 4. Over a segment, **point values where the search needs them** ([`tighten`]): when the
+//!    natural form already excludes 0 nothing more is computed; else the value is intersected
+//!    with the mean-value form F(m) + F'(T)·(T − m), which shrinks with the segment where the
+//!    natural form does not, and on a monotone segment whose sign is still open, with the forms
+//!    about both ends, whose values then certify the root without another pass.
 //!
 //! **Rounding** (u = 2⁻⁵³, η = 2⁻¹⁰⁷⁴; |·|₁ sums magnitudes; ŵ = fl(o − p), W = |ŵ|₁,
 //! V = |v|₁). Each bound is about twice what the steps below give, for the roundings of the
@@ -28,7 +31,8 @@
 //!   2.02u Σ|ŵ_a v_b| + u|ĉ_k| (ŵ's rounding, two products, the difference), and
 //!   Σ_{a≠b}|ŵ_a||v_b| ≤ W·V ≤ √3·W·|v|; with the norm's 2.6u, within 3.7u·W + 4.4u·d.
 //!   Widened by 8u(W + d) + η;
-//! - the distance from the exact point x(t) = o + t v, which is rounded first: each component
+//! - the distance from the exact point x(t) = o + t v, which is rounded first (once for all
+//!   terms, [`RayPoints`]): each component
 //!   of fl(x) − p is within 1.01u(|t v_k| + |x_k| + |x_k − p_k|), so the distance within
 //!   1.01u(|t|V + |x|₁) + 4.4u·d. Widened by 2u(|o|₁ + |t|V + |x|₁) + 8u·d + η;
 //! - the slope's numerator ŵ·v + s|v|² is within 8u·(W·V + |s||v|²) (ŵ's rounding, the
@@ -47,6 +51,7 @@
 
 use super::shape::{Arg, Span, TermShape, widen};
 use super::shapes::U;
+use super::wide::W;
 use crate::field::Enclosure;
 use crate::ray::Ray;
 use glam::DVec3;
@@ -93,7 +98,7 @@ pub(super) struct ArgRange {
     pub(super) hi: f64,
     /// [lower bound of the slope at the start, upper bound at the end].
     pub(super) slope: Span,
-    /// The argument's bounds at the segment's start and end (only when asked for).
+    /// The argument's bounds at the segment's start and end.
     pub(super) ends: (Span, Span),
 }
 
@@ -103,7 +108,11 @@ pub(super) struct Segment<'a> {
     a: f64,
     b: f64,
     vv: f64,
+    /// 1/|v|², rounded: only classifies where the vertex lies, with slack.
+    inv_vv: f64,
     speed: f64,
+    /// A lower bound on 1/|v| (two roundings below the exact value: 1 − 8u covers them).
+    inv_speed: f64,
     /// |v|₁.
     v1: f64,
     /// The point-independent parts of the error bounds: 2u|a|·|v|₁ and 2u|b|·|v|₁ (the ends'
@@ -126,7 +135,9 @@ impl Segment<'_> {
             a,
             b,
             vv,
+            inv_vv: 1.0 / vv,
             speed: vv.sqrt() * (1.0 + 4.0 * U),
+            inv_speed: (1.0 / vv.sqrt()) * (1.0 - 8.0 * U),
             v1,
             end_a: 2.0 * U * a.abs() * v1,
             end_b: 2.0 * U * b.abs() * v1,
@@ -254,20 +265,10 @@ impl<S: TermShape> TermSum<S> {
         if up { y + e } else { y - e }
     }
 
-    /// The argument's range over the segment for term `i` (module docs, step 1).
-    #[inline]
-    pub(super) fn segment_arg(&self, i: usize, seg: &Segment) -> ArgRange {
-        self.segment_arg_with(i, seg, false)
-    }
-
-    /// The same, with the argument's bounds at the segment's ends.
-    #[inline]
-    pub(super) fn segment_arg_ends(&self, i: usize, seg: &Segment) -> ArgRange {
-        self.segment_arg_with(i, seg, true)
-    }
-
+    /// The argument's range over the segment for term `i` (module docs, step 1), and its
+    /// bounds at the segment's ends.
     #[inline(always)]
-    fn segment_arg_with(&self, i: usize, seg: &Segment, ends: bool) -> ArgRange {
+    pub(super) fn segment_arg(&self, i: usize, seg: &Segment) -> ArgRange {
         let (a, b, v, vv, speed) = (seg.a, seg.b, seg.ray.dir, seg.vv, seg.speed);
         let w = self.offset_of(i, seg.ray.origin);
         let w1 = w.abs().element_sum();
@@ -279,7 +280,7 @@ impl<S: TermShape> TermSum<S> {
             w_err + seg.end_b + 8.0 * U * db,
         );
         let wv = w.dot(v);
-        let vertex = -wv / vv;
+        let vertex = -wv * seg.inv_vv;
         let slack = 1e-9 * (vertex.abs() + seg.ab);
         let near = if vertex < a - slack {
             da - ea
@@ -287,7 +288,7 @@ impl<S: TermShape> TermSum<S> {
             db - eb
         } else {
             // The distance from the whole line: a lower bound wherever the vertex lies.
-            let line = w.cross(v).length() / speed;
+            let line = w.cross(v).length() * seg.inv_speed;
             line - (8.0 * U * (w1 + line) + ETA)
         };
         let (lo, hi) = self.in_units(i, near.max(0.0), (da + ea).max(db + eb));
@@ -300,17 +301,22 @@ impl<S: TermShape> TermSum<S> {
             Arg::Distance => {
                 // d'(s) = num / d(s), non-decreasing. With d̃ within ε of d and |num| ≤ |v|(d + ε),
                 // |num/d̃ − num/d| ≤ |v|·ε·(d + ε)/(d(d − ε)) ≤ 2|v|ε/d once d ≥ 3ε: the 2e below.
-                // Nearer the point only |d'| ≤ |v| is used.
-                let quotient = |s: f64, ds: f64, s_err: f64| -> Span {
+                // Nearer the point only |d'| ≤ |v| is used. The quotients are products with
+                // 1/d̃, whose two roundings (≤ 2.01u|num/d̃| ≤ 2.01u|v|) are far inside the
+                // slack e ≥ |v|ε/d ≥ 8u|v|.
+                let quotient = |s: f64, ds: f64, s_err: f64, up: f64| -> f64 {
                     if ds <= 4.0 * err {
-                        return (-speed, speed);
+                        return up * speed;
                     }
                     let (n, ne) = num(s, s_err);
-                    let e = (ne + speed * err) / ds;
-                    let m = n / ds;
-                    ((m - 2.0 * e).max(-speed), (m + 2.0 * e).min(speed))
+                    let inv = 1.0 / ds;
+                    let e = (ne + speed * err) * inv;
+                    (n * inv + up * 2.0 * e).clamp(-speed, speed)
                 };
-                (quotient(a, da, seg.num_a).0, quotient(b, db, seg.num_b).1)
+                (
+                    quotient(a, da, seg.num_a, -1.0),
+                    quotient(b, db, seg.num_b, 1.0),
+                )
             }
             // q'(s) = 2 num(s), linear in s.
             Arg::SquaredDistance => {
@@ -318,18 +324,11 @@ impl<S: TermShape> TermSum<S> {
                 (2.0 * (na - 2.0 * ea), 2.0 * (nb + 2.0 * eb))
             }
         };
-        let ends = if ends {
-            (
-                self.in_units(i, (da - ea).max(0.0), da + ea),
-                self.in_units(i, (db - eb).max(0.0), db + eb),
-            )
-        } else {
-            ((0.0, 0.0), (0.0, 0.0))
-        };
+        let point = |d: f64, e: f64| self.in_units(i, (d - e).max(0.0), d + e);
         ArgRange {
             lo,
             hi,
-            ends,
+            ends: (point(da, ea), point(db, eb)),
             slope: (
                 self.slope_in_units(i, slope.0, false),
                 self.slope_in_units(i, slope.1, true),
@@ -337,13 +336,15 @@ impl<S: TermShape> TermSum<S> {
         }
     }
 
-    /// The argument's bounds at the exact point x (rounded from a computation at magnitude
-    /// `x_mag`).
+    /// The argument's bounds at the exact points x(t) of a ray, given as their rounded
+    /// positions with the magnitudes their error is bounded by (see [`RayPoints`]).
     #[inline(always)]
-    pub(super) fn point_arg(&self, i: usize, x: DVec3, x_mag: f64) -> Span {
-        let d = self.offset_of(i, x).length();
-        let err = 2.0 * U * x_mag + 8.0 * U * d + ETA;
-        self.in_units(i, (d - err).max(0.0), d + err)
+    pub(super) fn point_args<const N: usize>(&self, i: usize, points: &RayPoints<N>) -> [Span; N] {
+        std::array::from_fn(|j| {
+            let d = self.offset_of(i, points.x[j]).length();
+            let err = 2.0 * U * points.mag[j] + 8.0 * U * d + ETA;
+            self.in_units(i, (d - err).max(0.0), d + err)
+        })
     }
 
     /// The argument's bounds over the box [lo, hi] for term `i`.
@@ -379,8 +380,8 @@ impl<S: TermShape> TermSum<S> {
         }
     }
 
-    /// Encloses the sum and its derivative over the segment `t` of `ray`, intersecting the
-    /// value with its mean-value form.
+    /// Encloses the sum and its derivative over the segment `t` of `ray`; see [`tighten`] for
+    /// the point values that narrow it.
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         let seg = Segment::new(ray, t);
         let (mut f, mut df) = (Acc::default(), Acc::default());
@@ -415,57 +416,52 @@ impl<S: TermShape> TermSum<S> {
         let natural = Enclosure {
             f: f.interval(n),
             df: df.interval(n),
+            ends: None,
         };
-        let m = t.mid();
-        let at_mid = self.value_enclosure(ray, m);
-        if at_mid.is_empty() || natural.df.is_empty() {
-            return natural;
-        }
-        let centred = at_mid + natural.df * (t - m);
-        let value = natural.f.intersection(centred);
-        Enclosure {
-            f: if value.is_empty() { natural.f } else { value },
-            df: natural.df,
-        }
+        tighten(self, ray, t, natural)
     }
 
-    /// The value's enclosure from each term's argument bounds `arg(i)`.
+    /// The value's enclosures from each term's argument bounds `arg(i)` at N places; each
+    /// place takes its own largest term as the complement.
     #[inline(always)]
-    fn value_from(&self, arg: impl Fn(usize) -> Span) -> Interval {
-        let mut f = Acc::default();
-        let mut held: Option<(usize, Span, Span)> = None;
+    fn values_from<const N: usize>(&self, arg: impl Fn(usize) -> [Span; N]) -> [Interval; N] {
+        let mut f = [Acc::default(); N];
+        let mut held: [Option<(usize, Span, Span)>; N] = [None; N];
         for i in 0..self.len() {
-            let (lo, hi) = arg(i);
-            let h = self.value_range(i, lo, hi);
-            if S::COMPLEMENT && held.is_none_or(|k| h.1 > k.1.1) {
-                if let Some((j, hj, _)) = held.replace((i, h, (lo, hi))) {
-                    f.add(scaled(self.weights[j], hj));
+            let args = arg(i);
+            for j in 0..N {
+                let (lo, hi) = args[j];
+                let h = self.value_range(i, lo, hi);
+                if S::COMPLEMENT && held[j].is_none_or(|k| h.1 > k.1.1) {
+                    if let Some((k, hk, _)) = held[j].replace((i, h, (lo, hi))) {
+                        f[j].add(scaled(self.weights[k], hk));
+                    }
+                    continue;
                 }
-                continue;
+                f[j].add(scaled(self.weights[i], h));
             }
-            f.add(scaled(self.weights[i], h));
         }
-        match held {
-            Some((j, _, (lo, hi))) => f.add(self.shape.complement_ranges(self.params[j], lo, hi).0),
-            None => f.add((self.offset, self.offset)),
+        for j in 0..N {
+            match held[j] {
+                Some((k, _, (lo, hi))) => {
+                    f[j].add(self.shape.complement_ranges(self.params[k], lo, hi).0)
+                }
+                None => f[j].add((self.offset, self.offset)),
+            }
         }
-        f.interval(self.len() + 1)
+        f.map(|f| f.interval(self.len() + 1))
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.
     pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        // x(t) is rounded; its error is covered by the distance widening, which counts the
-        // magnitudes of o and t·v.
-        let x = ray.at(t);
-        let x_mag = ray.origin.abs().element_sum()
-            + (t * ray.dir).abs().element_sum()
-            + x.abs().element_sum();
-        self.value_from(|i| self.point_arg(i, x, x_mag))
+        let [f] = self.values_at(ray, [t]);
+        f
     }
 
     /// Encloses the sum over the axis-aligned box [lo, hi] (value only).
     pub fn enclose_cell(&self, lo: DVec3, hi: DVec3) -> Interval {
-        self.value_from(|i| self.cell_arg(i, lo, hi))
+        let [f] = self.values_from(|i| [self.cell_arg(i, lo, hi)]);
+        f
     }
 
     /// The argument at x (units) and its gradient direction factor: ∇s = g · (x − c_i).
@@ -539,15 +535,121 @@ pub(crate) fn sum_interval(lo: f64, hi: f64, mag: f64, n: f64) -> Interval {
     Interval::new(lo - e, hi + e).unwrap_or(Interval::ENTIRE)
 }
 
-/// The range of the product of two ranges, from the four corner products (0 · ∞ = 0), widened
-/// by one rounding.
+/// A sum enclosed at exact points of a ray, several in one pass over its terms.
+pub(super) trait PointValues {
+    /// Encloses the sum at the exact parameters `ts` of `ray`.
+    fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N];
+}
+
+/// Exact points x(t) = o + t·v of a ray, rounded once for all terms: the rounding is covered by
+/// the distance's widening, which counts the magnitudes |o|₁ + |t|·|v|₁ + |x|₁ (module docs).
+pub(super) struct RayPoints<const N: usize> {
+    x: [DVec3; N],
+    mag: [f64; N],
+}
+
+impl<const N: usize> RayPoints<N> {
+    pub(super) fn new(ray: &Ray, ts: [f64; N]) -> Self {
+        let o = ray.origin.abs().element_sum();
+        let x = ts.map(|t| ray.at(t));
+        RayPoints {
+            x,
+            mag: std::array::from_fn(|j| {
+                o + (ts[j] * ray.dir).abs().element_sum() + x[j].abs().element_sum()
+            }),
+        }
+    }
+}
+
+impl<S: TermShape> PointValues for TermSum<S> {
+    fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N] {
+        let points = RayPoints::new(ray, ts);
+        self.values_from(|i| self.point_args(i, &points))
+    }
+}
+
+/// Narrows a natural segment enclosure with point values, computed only where a root search
+/// needs them. When the natural form already excludes 0, the segment is discarded as it is.
+/// Otherwise the value is intersected with the mean-value form F(m) + F'(T)·(T − m) about the
+/// midpoint; and if 0 is still inside on a segment where F' excludes 0 (which the search then
+/// tests for a sign change), with the forms about both ends too, whose values (one pass for
+/// both) are kept for the solver.
+///
+/// Each form holds F over T (F is absolutely continuous wherever it is finite, and F'(T) holds
+/// every one-sided derivative), so the intersection does too. The natural form overestimates
+/// by a constant factor however short the segment; the midpoint's form shrinks with it, and on
+/// a monotone segment the ends' forms together give nearly [F(a), F(b)]. An empty point value
+/// (F undefined there: exactly at a gravity point) leaves the enclosure as it was.
+pub(super) fn tighten(
+    sum: &impl PointValues,
+    ray: &Ray,
+    t: Interval,
+    natural: Enclosure,
+) -> Enclosure {
+    let df = natural.df;
+    let undecided = |f: Interval| !f.is_empty() && f.contains(0.0);
+    if !undecided(natural.f) || df.is_empty() {
+        return natural;
+    }
+    // F(p) + F'(T)·(T − p), in one-ulp-outward arithmetic.
+    let form = |fp: Interval, p: f64| {
+        let w = |x: Interval| W::new(x.lo(), x.hi());
+        let span = W::new(t.lo(), t.hi()).sub(W::point(p));
+        let v = w(fp).add(w(df).mul(span));
+        Interval::new(v.lo, v.hi).unwrap_or(Interval::ENTIRE)
+    };
+    let m = t.mid();
+    let [fm] = sum.values_at(ray, [m]);
+    if fm.is_empty() {
+        return natural;
+    }
+    let f = natural.f.intersection(form(fm, m));
+    if !undecided(f) || df.contains(0.0) {
+        return Enclosure {
+            f: if f.is_empty() { natural.f } else { f },
+            ..natural
+        };
+    }
+    let (a, b) = (t.lo(), t.hi());
+    let [fa, fb] = sum.values_at(ray, [a, b]);
+    if fa.is_empty() || fb.is_empty() {
+        return Enclosure { f, ..natural };
+    }
+    let ends = f.intersection(form(fa, a)).intersection(form(fb, b));
+    if ends.is_empty() {
+        return Enclosure { f, ..natural };
+    }
+    Enclosure {
+        f: ends,
+        df,
+        ends: Some((fa, fb)),
+    }
+}
+
+/// The range of the product of two ranges, from the four corner products (0 · ∞ = 0: a bound
+/// of ∞ stands for large finite values), widened by one rounding.
 #[inline]
 fn product_range((a, b): Span, (c, d): Span) -> Span {
+    let (p1, p2, p3, p4) = (a * c, a * d, b * c, b * d);
+    if (p1 + p2 + p3 + p4).is_nan() {
+        return product_range_with_infinities((a, b), (c, d));
+    }
+    // No NaN among them, so the plain comparisons are exact minima and maxima.
+    let min = |x: f64, y: f64| if x < y { x } else { y };
+    let max = |x: f64, y: f64| if x > y { x } else { y };
+    let lo = min(min(p1, p2), min(p3, p4));
+    let hi = max(max(p1, p2), max(p3, p4));
+    // One rounding each: 2u relative is twice its bound.
+    (lo - 2.0 * U * lo.abs(), hi + 2.0 * U * hi.abs())
+}
+
+/// [`product_range`] where a 0 meets an ∞.
+#[cold]
+fn product_range_with_infinities((a, b): Span, (c, d): Span) -> Span {
     let p = |x: f64, y: f64| if x == 0.0 || y == 0.0 { 0.0 } else { x * y };
     let (p1, p2, p3, p4) = (p(a, c), p(a, d), p(b, c), p(b, d));
     let lo = p1.min(p2).min(p3.min(p4));
     let hi = p1.max(p2).max(p3.max(p4));
-    // One rounding each: 2u relative is twice its bound.
     (lo - 2.0 * U * lo.abs(), hi + 2.0 * U * hi.abs())
 }
 

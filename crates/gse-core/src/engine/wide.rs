@@ -6,9 +6,12 @@
 //! a fused multiply-add — in software on this target); here each bound is rounded to nearest and
 //! then moved one ulp outward ([`widen`]), which holds the exact result of the operation on the
 //! bounds (a round-to-nearest result is within half an ulp of it). One ulp looser per
-//! operation, and several times cheaper.
+//! operation, and several times cheaper. [`sin_cos`] gives both functions' ranges over an
+//! interval from libm at its ends, for the ripple bump.
 
 use super::shape::{Span, widen};
+use gse_interval::round::{ulps_down, ulps_up};
+use gse_interval::{Interval, LIBM_ULPS};
 
 /// [lo, hi], lo ≤ hi; either may be infinite. Never NaN: an operation whose exact result is
 /// undefined somewhere (0 · ∞, ∞ − ∞, a divisor holding 0) gives the whole line.
@@ -89,42 +92,28 @@ impl W {
         }
     }
 
-    /// self · o, by the signs of the bounds (two products, or four when both straddle 0);
-    /// where a 0 meets an ∞ the four corner products with 0 · ∞ taken as 0 (a bound of ∞ stands
-    /// for large finite values).
-    #[inline]
+    /// self · o from the four corner products (branch-free: the signs of factors vary from
+    /// term to term, so a sign table mispredicts); where a 0 meets an ∞, with 0 · ∞ taken as 0
+    /// (a bound of ∞ stands for large finite values).
+    #[inline(always)]
     pub fn mul(self, o: W) -> W {
-        let (a, b, c, d) = (self.lo, self.hi, o.lo, o.hi);
-        let (lo, hi) = if a >= 0.0 {
-            if c >= 0.0 {
-                (a * c, b * d)
-            } else if d <= 0.0 {
-                (b * c, a * d)
-            } else {
-                (b * c, b * d)
-            }
-        } else if b <= 0.0 {
-            if c >= 0.0 {
-                (a * d, b * c)
-            } else if d <= 0.0 {
-                (b * d, a * c)
-            } else {
-                (a * d, a * c)
-            }
-        } else if c >= 0.0 {
-            (a * d, b * d)
-        } else if d <= 0.0 {
-            (b * c, a * c)
-        } else {
-            ((a * d).min(b * c), (a * c).max(b * d))
-        };
-        if lo.is_nan() || hi.is_nan() {
+        let (p1, p2, p3, p4) = (
+            self.lo * o.lo,
+            self.lo * o.hi,
+            self.hi * o.lo,
+            self.hi * o.hi,
+        );
+        if (p1 + p2 + p3 + p4).is_nan() {
             return self.mul_corners(o);
         }
-        W::rounded(lo, hi)
+        // No NaN among them: plain comparisons are exact minima and maxima.
+        let min = |x: f64, y: f64| if x < y { x } else { y };
+        let max = |x: f64, y: f64| if x > y { x } else { y };
+        W::rounded(min(min(p1, p2), min(p3, p4)), max(max(p1, p2), max(p3, p4)))
     }
 
     /// self · o from all four corners, 0 · ∞ = 0.
+    #[cold]
     fn mul_corners(self, o: W) -> W {
         let p = |x: f64, y: f64| if x == 0.0 || y == 0.0 { 0.0 } else { x * y };
         let (a, b, c, d) = (
@@ -188,10 +177,86 @@ impl W {
     }
 }
 
+/// Beyond this |argument| sin and cos give [−1, 1] (as `gse_interval`'s do): the range where
+/// libm's error was measured.
+const TRIG_MAX_ARG: f64 = 1_048_576.0;
+
+/// Up to this width, sin and cos over an interval are taken from its midpoint and their
+/// Lipschitz constant 1 (one libm call each); the ends would give a range tighter by at most
+/// this width.
+const TRIG_POINT_WIDTH: f64 = 1e-9;
+
+/// libm's sin or cos of an exact argument, moved outward by [`LIBM_ULPS`] (by measurement,
+/// not proof: see `gse_interval::LIBM_ULPS`), within [−1, 1].
+#[inline]
+fn libm_bounds(y: f64) -> W {
+    W::new(
+        ulps_down(y, LIBM_ULPS).max(-1.0),
+        ulps_up(y, LIBM_ULPS).min(1.0),
+    )
+}
+
+/// sin and cos over x, in one pass over its ends.
+///
+/// - Narrower than [`TRIG_POINT_WIDTH`]: sin(c) ± r and cos(c) ± r from the midpoint c and
+///   radius r (|sin x − sin c| ≤ |x − c|), one ulp outward.
+/// - Narrower than π/2: libm at both ends. A function's interior extremum is where the other
+///   vanishes; a zero of cos lies in x exactly when cos has no certain common sign at the ends
+///   (zeros of cos are π apart, farther than the width). There sin is ±1, with the sign sin has
+///   at either end (within π/2 of the zero, sin keeps its sign); it is read at the end where
+///   |sin| is larger (at least sin(π/4) there), whose sign no rounding can flip. Likewise for
+///   cos, where sin vanishes.
+/// - Otherwise through `gse_interval`'s sin and cos.
+pub fn sin_cos(x: W) -> (W, W) {
+    const FULL: W = W { lo: -1.0, hi: 1.0 };
+    if !(x.lo.abs() <= TRIG_MAX_ARG && x.hi.abs() <= TRIG_MAX_ARG) {
+        return (FULL, FULL);
+    }
+    let width = x.hi - x.lo;
+    if width <= TRIG_POINT_WIDTH {
+        let c = 0.5 * (x.lo + x.hi);
+        let r = widen((x.hi - c).max(c - x.lo), true);
+        let around = |y: f64| {
+            let b = libm_bounds(y);
+            W::new(
+                widen(b.lo - r, false).max(-1.0),
+                widen(b.hi + r, true).min(1.0),
+            )
+        };
+        return (around(c.sin()), around(c.cos()));
+    }
+    if width < std::f64::consts::FRAC_PI_2 {
+        let (sa, sb) = (libm_bounds(x.lo.sin()), libm_bounds(x.hi.sin()));
+        let (ca, cb) = (libm_bounds(x.lo.cos()), libm_bounds(x.hi.cos()));
+        // f over x, with the extremum where `other` may vanish.
+        let range = |fa: W, fb: W, oa: W, ob: W| {
+            let (mut lo, mut hi) = (fa.lo.min(fb.lo), fa.hi.max(fb.hi));
+            let certain_sign = |o: W| o.lo > 0.0 || o.hi < 0.0;
+            let same_sign = certain_sign(oa) && certain_sign(ob) && (oa.lo > 0.0) == (ob.lo > 0.0);
+            if !same_sign {
+                let end = if fa.lo.abs().max(fa.hi.abs()) >= fb.lo.abs().max(fb.hi.abs()) {
+                    fa
+                } else {
+                    fb
+                };
+                if end.lo > 0.0 {
+                    hi = 1.0;
+                } else {
+                    lo = -1.0;
+                }
+            }
+            W::new(lo, hi)
+        };
+        return (range(sa, sb, ca, cb), range(ca, cb, sa, sb));
+    }
+    let iv = Interval::new(x.lo, x.hi).unwrap_or(Interval::ENTIRE);
+    let w = |y: Interval| W::new(y.lo(), y.hi());
+    (w(iv.sin()), w(iv.cos()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use gse_interval::Interval;
 
     fn holds(w: W, i: Interval) -> bool {
         w.lo <= i.lo() && i.hi() <= w.hi
@@ -221,6 +286,74 @@ mod tests {
             }
             assert!(holds(x.mul_f(c), xi * c));
             assert!(holds(x.add_f(c), xi + c));
+        }
+    }
+}
+
+#[cfg(test)]
+mod trig_tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// Intervals of every width `sin_cos` treats differently, centred at random and right at
+    /// the extrema and zeros (k·π/2), where an extremum is found or missed.
+    fn cases() -> Vec<W> {
+        let mut rng = crate::rng::SplitMix64::new(12);
+        let widths = [
+            0.0, 1e-15, 1e-10, 1e-9, 2e-9, 1e-6, 0.01, 0.5, 1.5, 1.57, 1.58, 3.0, 7.0,
+        ];
+        let mut out = Vec::new();
+        for _ in 0..3000 {
+            let k = (rng.range(-40.0, 40.0)).round();
+            let centre = if rng.next_f64() < 0.5 {
+                rng.range(-60.0, 60.0)
+            } else {
+                k * FRAC_PI_2 + rng.range(-1e-12, 1e-12)
+            };
+            let w = widths[(rng.next_f64() * widths.len() as f64) as usize % widths.len()];
+            let shift = rng.range(-0.5, 0.5) * w;
+            out.push(W::new(centre + shift - 0.5 * w, centre + shift + 0.5 * w));
+        }
+        out
+    }
+
+    #[test]
+    fn sin_and_cos_hold_the_directed_rounding_values_across_their_arguments() {
+        for x in cases() {
+            let (sin, cos) = sin_cos(x);
+            for i in 0..=32 {
+                let t = (x.lo + (x.hi - x.lo) * f64::from(i) / 32.0).min(x.hi);
+                let p = Interval::point(t);
+                for (got, want, name) in [(sin, p.sin(), "sin"), (cos, p.cos(), "cos")] {
+                    assert!(
+                        got.lo <= want.lo() && want.hi() <= got.hi,
+                        "{name}({t}) = {want} not inside {got:?} over {x:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_extremum_inside_is_reached() {
+        // (−1)^j.
+        let sign = |j: i32| 1 - 2 * j.rem_euclid(2);
+        for k in -30i32..=30 {
+            let e = f64::from(k) * FRAC_PI_2;
+            for w in [1e-6, 0.3, 1.5] {
+                let (sin, cos) = sin_cos(W::new(e - 0.4 * w, e + 0.6 * w));
+                // cos(jπ) = (−1)^j; sin(jπ + π/2) = (−1)^j.
+                let (f, value) = if k % 2 == 0 {
+                    (cos, sign(k / 2))
+                } else {
+                    (sin, sign((k - 1).div_euclid(2)))
+                };
+                if value > 0 {
+                    assert_eq!(f.hi, 1.0, "k = {k}, width {w}: {f:?}");
+                } else {
+                    assert_eq!(f.lo, -1.0, "k = {k}, width {w}: {f:?}");
+                }
+            }
         }
     }
 }

@@ -100,7 +100,7 @@ impl IntervalSolver {
                 continue;
             }
             if self.monotone_shortcut && !e.df.is_empty() && !e.df.contains(0.0) {
-                match self.monotone(field, ray, t, refinement, work, c) {
+                match self.monotone(field, ray, t, e.ends, refinement, work, c) {
                     Ends::Root(root) => return Some(root),
                     Ends::None => continue,
                     Ends::Undecided => {}
@@ -120,18 +120,22 @@ impl IntervalSolver {
         None
     }
 
-    /// On a segment where F is monotone: the root, if the ends' signs differ.
+    /// On a segment where F is monotone: the root, if the ends' signs differ. The ends' values
+    /// are taken from the segment's enclosure when it computed them.
+    #[allow(clippy::too_many_arguments)]
     fn monotone(
         &self,
         field: &RootFn,
         ray: &Ray,
         t: Interval,
+        ends: Option<(Interval, Interval)>,
         res: Resolution,
         work: &mut u64,
         c: &mut Counters,
     ) -> Ends {
         let (a, b) = (t.lo(), t.hi());
-        let (ea, eb) = (field.value_enclosure(ray, a), field.value_enclosure(ray, b));
+        let (ea, eb) =
+            ends.unwrap_or_else(|| (field.value_enclosure(ray, a), field.value_enclosure(ray, b)));
         if ea.is_empty() || eb.is_empty() {
             return Ends::Undecided;
         }
@@ -249,7 +253,7 @@ mod tests {
         let (mut work, mut c) = (0, Counters::default());
         let seg = Interval::new(2.0, 2.6).unwrap();
         assert!(matches!(
-            solver.monotone(&field, &ray, seg, res, &mut work, &mut c),
+            solver.monotone(&field, &ray, seg, None, res, &mut work, &mut c),
             Ends::Undecided
         ));
         // The search goes on past the point to where the ray leaves the blob (F < 0 inside,
