@@ -67,10 +67,24 @@ impl GseModel {
         }
     }
 
-    /// Whether every weight is ≥ 0 and there are no bumps: then Σ_i w_i(x) > 0 everywhere, the
-    /// surface lies in the balls B(p_i, d) of the positive points, and F's sign says inside.
+    /// Whether no w_i(x) = φ_i f(d_i / d_max) + g(d_i) is ever negative: then Σ_i w_i(x) > 0
+    /// everywhere, F's sign says inside, and the surface lies in the balls B(p_i, d) of the
+    /// points of positive weight (where every d_i > d, every term w_i (d_i − d) is ≥ 0 and one
+    /// is > 0). Without bumps that is every φ_i ≥ 0. With a ripple of amplitude a it is
+    /// φ_i · f_min > |a| for every point, f_min = min(1, f(1)) being f's least value over
+    /// r ∈ [0, 1] (every f is monotone in r, f(0) = 1 where it is finite, and `inverse-power`'s
+    /// f ≥ 1), checked in interval arithmetic.
     pub fn weights_never_flip(&self) -> bool {
-        self.bump() == BumpFn::None && self.points().iter().all(|p| p.weight() >= 0.0)
+        let amp = match self.bump() {
+            BumpFn::None => return self.points().iter().all(|p| p.weight() >= 0.0),
+            BumpFn::Ripple(r) => r.amplitude().abs(),
+        };
+        let one = Interval::point(1.0);
+        let f_min = self.shape_value(one, one).lo().min(1.0);
+        let f_min = Interval::point(f_min);
+        self.points()
+            .iter()
+            .all(|p| (Interval::point(p.weight()) * f_min - amp).lo() > 0.0)
     }
 
     /// Σ_i w_i(x), the denominator of the weighted average: where it is ≤ 0 the average is no

@@ -340,6 +340,60 @@ proptest! {
     }
 }
 
+/// Bumpy models of positive weights, every family, with amplitudes on both sides of the
+/// weights' least value φ·f_min (where a weight can turn negative).
+fn bumpy_positive() -> impl Strategy<Value = GseModel> {
+    (
+        prop::collection::vec((vec3(0.6), 0.3..1.0f64), 2..6),
+        0.4..1.0f64,
+        0usize..4,
+        0.01..0.6f64,
+        0.1..0.5f64,
+    )
+        .prop_filter_map("degenerate model", |(pts, d, family, a, wavelength)| {
+            let pts = pts
+                .into_iter()
+                .map(|(p, w)| GravityPoint::new(p, w).ok())
+                .collect::<Option<Vec<_>>>()?;
+            let family = ShapeFamily::ALL[family];
+            let bump = BumpFn::Ripple(gse_core::Ripple::new(a, wavelength, 0.3).ok()?);
+            GseModel::new(pts, d, ShapeFn::default_for(family), bump).ok()
+        })
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 300, failure_persistence: None, ..Config::default() })]
+
+    /// A bumpy model whose weights never turn negative is bounded by the balls B(p_i, d):
+    /// outside them F is never certified ≤ 0, sampled just outside each ball and around them.
+    #[test]
+    fn no_bumpy_surface_lies_outside_the_point_balls(model in bumpy_positive(), seed in 0u64..1000) {
+        prop_assume!(model.weights_never_flip());
+        let bounds = model.bounds().expect("bounded");
+        prop_assert!(bounds.balls().iter().all(|b| b.radius == model.size()));
+        let mut rng = gse_core::rng::SplitMix64::new(seed);
+        let ray = |x: DVec3| gse_core::Ray::new(x, DVec3::X);
+        let mut outside = 0;
+        for i in 0..2000 {
+            let dir = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+                .normalize_or(DVec3::X);
+            let x = if i % 2 == 0 {
+                let b = bounds.balls()[i / 2 % bounds.balls().len()];
+                b.centre + dir * b.radius * (1.0 + 1e-3 * rng.next_f64())
+            } else {
+                dir * rng.range(0.0, 2.0)
+            };
+            if bounds.contains(x) {
+                continue;
+            }
+            outside += 1;
+            let f = model.value_enclosure(&ray(x), 0.0);
+            prop_assert!(f.is_empty() || f.hi() > 0.0, "F({x}) ∈ {f} outside the bounds");
+        }
+        prop_assert!(outside > 0);
+    }
+}
+
 #[test]
 fn the_default_scene_gets_shell_bounds_inside_its_far_field_ball() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
