@@ -46,7 +46,7 @@ mod tight_balls;
 
 pub use blinn::{BlinnAtom, BlinnBlobs};
 pub use bounds::{Ball, Bounds};
-pub use engine::{RootFn, RootKind};
+pub use engine::{FrustumSlab, RootFn, RootKind};
 pub use error::ModelError;
 pub use field::{Enclosure, Field};
 pub use gse::far_field_ball;

@@ -21,8 +21,8 @@
 use glam::DVec3;
 use gse_core::rng::SplitMix64;
 use gse_core::{
-    AnyField, BlinnAtom, BlinnBlobs, BumpFn, Field, GravityPoint, GseModel, Ray, Ripple, RootFn,
-    RootKind, ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
+    AnyField, BlinnAtom, BlinnBlobs, BumpFn, Field, FrustumSlab, GravityPoint, GseModel, Ray,
+    Ripple, RootFn, RootKind, ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
 };
 use gse_interval::{Dual, Interval, Real};
 
@@ -336,6 +336,92 @@ fn box_enclosures_hold_the_reference_inside_the_box() {
             }
         }
     }
+    assert_none_failed(&failures);
+}
+
+/// A tile's corner rays and a ray through it at (u, w) ∈ [0, 1]², for a pinhole camera at
+/// `eye` (one origin) or an orthographic one (one direction).
+struct Tile {
+    corners: [Ray; 4],
+    pinhole: bool,
+}
+
+impl Tile {
+    fn random(rng: &mut SplitMix64, eye: DVec3, pinhole: bool) -> Tile {
+        let size = 10f64.powf(rng.range(-3.0, -0.5));
+        let (u0, w0) = (rng.range(-0.4, 0.4), rng.range(-0.4, 0.4));
+        let forward = (uniform(rng, 0.3) - eye).normalize();
+        let right = forward.cross(DVec3::Y).normalize();
+        let up = right.cross(forward);
+        let corner = |du: f64, dw: f64| {
+            let (u, w) = (u0 + du * size, w0 + dw * size);
+            if pinhole {
+                Ray::new(eye, forward + right * u + up * w)
+            } else {
+                Ray::new(eye + (right * u + up * w) * 3.0, forward)
+            }
+        };
+        Tile {
+            corners: [
+                corner(0.0, 0.0),
+                corner(1.0, 0.0),
+                corner(0.0, 1.0),
+                corner(1.0, 1.0),
+            ],
+            pinhole,
+        }
+    }
+
+    /// The ray at (u, w), bilinear in the corners (affine: one of origin and direction is
+    /// common).
+    fn ray(&self, u: f64, w: f64) -> Ray {
+        let [a, b, c, d] = self.corners;
+        let mix = |p: DVec3, q: DVec3, r: DVec3, s: DVec3| {
+            (p * (1.0 - u) + q * u) * (1.0 - w) + (r * (1.0 - u) + s * u) * w
+        };
+        if self.pinhole {
+            Ray::new(a.origin, mix(a.dir, b.dir, c.dir, d.dir))
+        } else {
+            Ray::new(mix(a.origin, b.origin, c.origin, d.origin), a.dir)
+        }
+    }
+}
+
+#[test]
+fn slab_enclosures_hold_the_reference_inside_the_slab() {
+    let mut failures = Vec::new();
+    let mut checked = 0;
+    for kind in kinds() {
+        let root = RootFn::of(&kind.field);
+        let mut rng = SplitMix64::new(11);
+        for i in 0..120 {
+            let eye = uniform(&mut rng, 1.0).normalize_or(DVec3::Z) * 3.0;
+            let tile = Tile::random(&mut rng, eye, i % 2 == 0);
+            let a = rng.range(1.0, 4.5);
+            let t = Interval::new(a, a + 10f64.powf(rng.range(-4.0, 0.0))).unwrap();
+            let Some(slab) = root.enclose_slab(&FrustumSlab::new(tile.corners, t)) else {
+                continue;
+            };
+            for _ in 0..16 {
+                let ray = tile.ray(rng.next_f64(), rng.next_f64());
+                let s = t.lo() + t.width() * rng.next_f64();
+                let r = reference(&kind.field, &root, &ray, s.min(t.hi()));
+                if !narrow(r.v) {
+                    continue;
+                }
+                checked += 1;
+                if slab.intersection(r.v).is_empty() {
+                    failures.push(format!(
+                        "{}: S at {} = {} outside slab {slab}",
+                        kind.name,
+                        ray.at(s),
+                        r.v
+                    ));
+                }
+            }
+        }
+    }
+    assert!(checked > 10_000, "{checked} checked");
     assert_none_failed(&failures);
 }
 

@@ -13,9 +13,10 @@
 //! A family states its term's facts once, as a [`TermShape`]: where h and h' are monotone and
 //! where they peak, hence their exact ranges over a range of the argument, in plain f64 with
 //! outward rounding bounds derived in [`shapes`]. [`TermSum`] does the rest for all of them —
-//! the argument's range over a region (a ray segment; an axis-aligned box for meshing and tile
-//! culling), the sum, its rounding, the mean-value form — in a few flops per term where the
-//! generic `Dual<Interval>` formula takes dozens of directed-rounding interval operations.
+//! the argument's range over a region (a ray segment; an axis-aligned box for meshing; a
+//! tile's [`FrustumSlab`] for tile culling), the sum, its rounding, the point values a search
+//! needs — in a few flops per term where the generic `Dual<Interval>` formula takes dozens of
+//! directed-rounding interval operations.
 //!
 //! [`RootFn`] chooses an object's root function once, when it is built: the engine's sum when
 //! the family has a shape, else F itself through the field's own enclosure (the GSE families
@@ -27,12 +28,14 @@
 mod gse_sum;
 pub mod shape;
 pub mod shapes;
+mod slab;
 mod sum;
 mod wide;
 
 pub use gse_sum::GseSum;
 pub use shape::{Arg, Span, TermShape};
 pub use shapes::{BlinnTerm, InversePower, Linear, WyvillTerm};
+pub use slab::FrustumSlab;
 pub(crate) use sum::sum_interval;
 pub use sum::{Term, TermSum};
 
@@ -179,6 +182,18 @@ impl RootFn {
             Kind::Linear(s) => Some(s.enclose_cell(lo, hi)),
             Kind::Blinn(s) => Some(s.enclose_cell(lo, hi)),
             Kind::Wyvill(s) => Some(s.enclose_cell(lo, hi)),
+            Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
+        }
+    }
+
+    /// S enclosed over a tile's frustum slab, where the engine handles the family; `None`
+    /// otherwise (as for boxes).
+    pub fn enclose_slab(&self, slab: &FrustumSlab) -> Option<Interval> {
+        match &self.kind {
+            Kind::InversePower(s) => Some(s.enclose_slab(slab)),
+            Kind::Linear(s) => Some(s.enclose_slab(slab)),
+            Kind::Blinn(s) => Some(s.enclose_slab(slab)),
+            Kind::Wyvill(s) => Some(s.enclose_slab(slab)),
             Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
         }
     }

@@ -51,6 +51,7 @@
 
 use super::shape::{Arg, Span, TermShape, widen};
 use super::shapes::U;
+use super::slab::FrustumSlab;
 use super::wide::W;
 use crate::field::Enclosure;
 use crate::ray::Ray;
@@ -122,6 +123,9 @@ pub(super) struct Segment<'a> {
     num_a: f64,
     num_b: f64,
     ab: f64,
+    /// How far around the segment the region reaches: 0 for the segment itself, the slab's
+    /// radius for a frustum slab around it.
+    radius: f64,
 }
 
 impl Segment<'_> {
@@ -144,6 +148,7 @@ impl Segment<'_> {
             num_a: 16.0 * U * a.abs() * vv,
             num_b: 16.0 * U * b.abs() * vv,
             ab: a.abs() + b.abs(),
+            radius: 0.0,
         }
     }
 }
@@ -291,7 +296,17 @@ impl<S: TermShape> TermSum<S> {
             let line = w.cross(v).length() * seg.inv_speed;
             line - (8.0 * U * (w1 + line) + ETA)
         };
-        let (lo, hi) = self.in_units(i, near.max(0.0), (da + ea).max(db + eb));
+        let far = (da + ea).max(db + eb);
+        // Around a slab's axis, the distances reach R further either way (each sum rounded).
+        let (near, far) = if seg.radius > 0.0 {
+            (
+                widen(near - seg.radius, false),
+                widen(far + seg.radius, true),
+            )
+        } else {
+            (near, far)
+        };
+        let (lo, hi) = self.in_units(i, near.max(0.0), far);
         // The larger distance error, for the slope's quotient.
         let err = ea.max(eb);
         // The slope's numerator w·v + s|v|², and its error bound.
@@ -455,6 +470,18 @@ impl<S: TermShape> TermSum<S> {
     /// Encloses the sum at the exact parameter `t` of `ray`.
     pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
         let [f] = self.values_at(ray, [t]);
+        f
+    }
+
+    /// Encloses the sum over a tile's frustum slab (value only): each distance from the
+    /// slab's axis segment, widened by its radius.
+    pub fn enclose_slab(&self, slab: &FrustumSlab) -> Interval {
+        let mut seg = Segment::new(&slab.axis, slab.t);
+        seg.radius = slab.radius;
+        let [f] = self.values_from(|i| {
+            let r = self.segment_arg(i, &seg);
+            [(r.lo, r.hi)]
+        });
         f
     }
 
