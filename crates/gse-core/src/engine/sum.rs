@@ -320,13 +320,11 @@ impl<S: TermShape> TermSum<S> {
                 // 1/d̃, whose two roundings (≤ 2.01u|num/d̃| ≤ 2.01u|v|) are far inside the
                 // slack e ≥ |v|ε/d ≥ 8u|v|.
                 let quotient = |s: f64, ds: f64, s_err: f64, up: f64| -> f64 {
-                    if ds <= 4.0 * err {
-                        return up * speed;
-                    }
                     let (n, ne) = num(s, s_err);
                     let inv = 1.0 / ds;
                     let e = (ne + speed * err) * inv;
-                    (n * inv + up * 2.0 * e).clamp(-speed, speed)
+                    let q = (n * inv + up * 2.0 * e).max(-speed).min(speed);
+                    if ds <= 4.0 * err { up * speed } else { q }
                 };
                 (
                     quotient(a, da, seg.num_a, -1.0),
@@ -395,14 +393,33 @@ impl<S: TermShape> TermSum<S> {
         }
     }
 
+    /// Every term's argument range over the segment, into `out`.
+    pub(super) fn segment_args(&self, seg: &Segment, out: &mut Vec<ArgRange>) {
+        out.clear();
+        // The ends' bounds are not needed here; leaving them out lets them go uncomputed.
+        out.extend((0..self.len()).map(|i| ArgRange {
+            ends: ((0.0, 0.0), (0.0, 0.0)),
+            ..self.segment_arg(i, seg)
+        }));
+    }
+
     /// Encloses the sum and its derivative over the segment `t` of `ray`; see [`tighten`] for
     /// the point values that narrow it.
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        thread_local! {
+            static ARGS: std::cell::RefCell<Vec<ArgRange>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
         let seg = Segment::new(ray, t);
+        ARGS.with_borrow_mut(|args| {
+            self.segment_args(&seg, args);
+            self.enclose_from(ray, t, args)
+        })
+    }
+
+    fn enclose_from(&self, ray: &Ray, t: Interval, args: &[ArgRange]) -> Enclosure {
         let (mut f, mut df) = (Acc::default(), Acc::default());
         let mut held: Option<Held> = None;
-        for i in 0..self.len() {
-            let r = self.segment_arg(i, &seg);
+        for (i, &r) in args.iter().enumerate() {
             let (h, dh) = self.term_ranges(i, r.lo, r.hi);
             let w = self.weights[i];
             if S::COMPLEMENT && held.as_ref().is_none_or(|k| h.1 > k.h.1) {
