@@ -23,15 +23,15 @@
 //! ranges (enclosures) over the same code.
 //!
 //! Rounding: distances as in [`TermSum`](super::TermSum); every arithmetic operation on ranges
-//! one ulp outward ([`W`]); exp through `gse_interval`, sin and cos through [`sin_cos`] (both
-//! libm widened by `LIBM_ULPS`, measured, not proven); the ripple's phase ω s + θ, ω = 2π d / λ, within
+//! one ulp outward ([`W`]); exp, sin and cos through [`wide::exp`] and [`sin_cos`] (libm
+//! widened by `LIBM_ULPS`, measured, not proven); the ripple's phase ω s + θ, ω = 2π d / λ, within
 //! 4u(|ω s| + |θ|) (2π, the quotient, the product and the sum, each one rounding), widened by
 //! 8u of that; the sum as in [`TermSum`](super::TermSum).
 
 use super::shape::Span;
 use super::shape::widen;
 use super::sum::{Acc, ArgRange, PointValues, RayPoints, Segment, tighten};
-use super::wide::{ENTIRE, W, sin_cos};
+use super::wide::{self, ENTIRE, W, sin_cos};
 use super::{InversePower, Linear, TermShape, TermSum};
 use crate::field::Enclosure;
 use crate::model::{BumpFn, GseModel, ShapeFamily};
@@ -127,6 +127,14 @@ pub struct GseSum {
     ripple: Option<Ripple>,
 }
 
+/// What every term shares over a range of δ (see [`GseSum::shared`]).
+#[derive(Clone, Copy)]
+struct Shared {
+    inv: W,
+    inv_sq: W,
+    c: (W, W),
+}
+
 /// The term's value and partials (T, T_s, T_δ).
 type Partials<N> = (N, N, N);
 
@@ -189,18 +197,16 @@ impl GseSum {
 
     /// f and f' over r ∈ [lo, hi] ⊆ [0, 1]: f decreasing, so [f(hi), f(lo)] exactly.
     fn f_range(&self, r: W) -> (W, W) {
-        let iv = |x: W| Interval::new(x.lo, x.hi).unwrap_or(Interval::ENTIRE);
-        let w = |x: Interval| W::new(x.lo(), x.hi());
         match self.part {
             Part::Exponential(a) => {
-                let f = w(iv(r.mul_f(a)).exp());
+                let f = wide::exp(r.mul_f(a));
                 (f, f.mul_f(a))
             }
             Part::Gaussian(sigma) => {
                 let q = r.mul_f(1.0 / sigma);
                 // r / σ with 1/σ rounded: one more ulp each way.
                 let q = W::new(widen(q.lo, false), widen(q.hi, true));
-                let f = w(iv(W::point(0.0) - q.sqr()).exp());
+                let f = wide::exp(W::point(0.0) - q.sqr());
                 (f, q.mul_f(-2.0 / sigma).mul(f))
             }
             _ => (W::point(1.0), W::point(0.0)),
@@ -252,16 +258,21 @@ impl GseSum {
         }
     }
 
-    /// The same over a range of δ: δ^-k is decreasing in δ, [δ_hi^-k, δ_lo^-k], by outward
-    /// products of 1/δ.
-    fn factor_range(&self, delta: W) -> (W, W) {
-        match &self.part {
+    /// What every term shares over a range of δ: 1/δ, 1/δ², and the bump factor c(δ) and c'(δ)
+    /// (δ^-k is decreasing in δ: by outward products of 1/δ).
+    fn shared(&self, delta: W) -> Shared {
+        let inv = W::point(1.0).div(delta);
+        let c = match &self.part {
             Part::InversePower(_, k) => {
-                let inv = W::point(1.0).div(delta);
                 let c = powi(inv, *k);
                 (c, c.mul(inv).mul_f(-f64::from(*k)))
             }
             _ => (W::point(1.0), W::point(0.0)),
+        };
+        Shared {
+            inv,
+            inv_sq: inv.sqr(),
+            c,
         }
     }
 
@@ -285,19 +296,21 @@ impl GseSum {
         }
     }
 
-    /// The same over ranges.
-    fn part_range(&self, s: W, delta: W) -> Partials<W> {
+    /// The same over ranges (quotients by δ as products with the shared 1/δ).
+    #[inline(always)]
+    fn part_range(&self, s: W, sh: &Shared) -> Partials<W> {
         match &self.part {
             Part::InversePower(shape, _) => {
                 let (h, dh) = shape.ranges((), s.lo, s.hi);
                 (W::of(h), W::of(dh), W::point(0.0))
             }
             _ => {
-                let r = s.div(delta).clamp(0.0, 1.0);
+                let r = s.mul(sh.inv).clamp(0.0, 1.0);
                 let (f, df) = self.f_range(r);
                 let sm1 = s.add_f(-1.0);
-                let ps = df.mul(sm1).div(delta).add(f);
-                let pd = W::point(0.0).sub(df.mul(sm1).mul(s).div(delta.sqr()));
+                let dfs = df.mul(sm1);
+                let ps = dfs.mul(sh.inv).add(f);
+                let pd = W::point(0.0).sub(dfs.mul(s).mul(sh.inv_sq));
                 (f.mul(sm1), ps, pd)
             }
         }
@@ -315,14 +328,14 @@ impl GseSum {
             args.clear();
             args.extend((0..n).map(|i| self.points.segment_arg(i, &seg)));
             let (delta, ddelta) = max_distance(args);
-            let c = self.factor_range(delta);
+            let sh = self.shared(delta);
             // S' = Σ T_s,i s_i' + (Σ T_δ,i) δ': the δ-partials are summed before their one
             // product with δ' (each is exact for every t, so the regrouping is too, and it
             // does not multiply each term's range by δ''s separately).
             let (mut f, mut df, mut dd) = (Acc::default(), Acc::default(), Acc::default());
             for (i, r) in args.iter().enumerate() {
                 let s = W::new(r.lo, r.hi);
-                let (v, ts, td) = self.term_range(self.points.weight(i), s, delta, c);
+                let (v, ts, td) = self.term_range(self.points.weight(i), s, &sh);
                 f.add(v.span());
                 df.add(ts.mul(W::of(r.slope)).span());
                 dd.add(td.span());
@@ -338,12 +351,12 @@ impl GseSum {
         tighten(self, ray, t, natural)
     }
 
-    /// A term's T, T_s, T_δ over s × δ, the bump factor c(δ) given.
+    /// A term's T, T_s, T_δ over s × δ, what the terms share over δ given.
     #[inline(always)]
-    fn term_range(&self, phi: f64, s: W, delta: W, c: (W, W)) -> Partials<W> {
-        let p = self.part_range(s, delta);
+    fn term_range(&self, phi: f64, s: W, sh: &Shared) -> Partials<W> {
+        let p = self.part_range(s, sh);
         let g = self.ripple.map(|rp| Self::g_range(rp, s));
-        Self::partials(phi, s, p, c, g)
+        Self::partials(phi, s, p, sh.c, g)
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.
@@ -415,11 +428,11 @@ impl PointValues for GseSum {
                 let greatest =
                     |f: fn(&Span) -> f64| at().fold(f64::NEG_INFINITY, |m, a| m.max(f(a)));
                 let delta = W::new(greatest(|a| a.0), greatest(|a| a.1));
-                let c = self.factor_range(delta);
+                let sh = self.shared(delta);
                 let mut f = Acc::default();
                 for (i, &s) in at().enumerate() {
                     f.add(
-                        self.term_range(self.points.weight(i), W::of(s), delta, c)
+                        self.term_range(self.points.weight(i), W::of(s), &sh)
                             .0
                             .span(),
                     );

@@ -9,8 +9,7 @@
 //! operation, and several times cheaper. [`sin_cos`] gives both functions' ranges over an
 //! interval from libm at its ends, for the ripple bump.
 
-use super::shape::{Span, widen};
-use gse_interval::round::{ulps_down, ulps_up};
+use super::shape::{Span, widen, widen_by};
 use gse_interval::{Interval, LIBM_ULPS};
 
 /// [lo, hi], lo ≤ hi; either may be infinite. Never NaN: an operation whose exact result is
@@ -186,13 +185,32 @@ const TRIG_MAX_ARG: f64 = 1_048_576.0;
 /// this width.
 const TRIG_POINT_WIDTH: f64 = 1e-9;
 
-/// libm's sin or cos of an exact argument, moved outward by [`LIBM_ULPS`] (by measurement,
-/// not proof: see `gse_interval::LIBM_ULPS`), within [−1, 1].
+/// Up to this width (below π, with room), sin and cos over an interval come from libm at its
+/// ends and the other function's signs there (see [`sin_cos`]).
+const TRIG_ENDS_WIDTH: f64 = 3.0;
+
+/// [`LIBM_ULPS`] ulps, relative (an ulp of y is at most 2u|y|) and below the normal range.
+const LIBM_REL: f64 = 2.0 * LIBM_ULPS as f64 * f64::EPSILON * 0.5;
+const LIBM_ABS: f64 = LIBM_ULPS as f64 * f64::from_bits(1);
+
+/// libm's sin or cos of an exact argument, moved outward by [`LIBM_ULPS`] ulps (by measurement,
+/// not proof: see `gse_interval::LIBM_ULPS`), within [−1, 1]. An ulp of y is at most 2u|y|, or
+/// η below the normal range, so the move is by 2·LIBM_ULPS·u relative and LIBM_ULPS·η absolute
+/// ([`widen_by`] accounts for its own roundings).
 #[inline]
 fn libm_bounds(y: f64) -> W {
     W::new(
-        ulps_down(y, LIBM_ULPS).max(-1.0),
-        ulps_up(y, LIBM_ULPS).min(1.0),
+        widen_by(y, LIBM_REL, LIBM_ABS, false).max(-1.0),
+        widen_by(y, LIBM_REL, LIBM_ABS, true).min(1.0),
+    )
+}
+
+/// e^x over x (exp is increasing): libm at both ends, moved outward as [`libm_bounds`] does.
+#[inline]
+pub fn exp(x: W) -> W {
+    W::new(
+        widen_by(x.lo.exp(), LIBM_REL, LIBM_ABS, false).max(0.0),
+        widen_by(x.hi.exp(), LIBM_REL, LIBM_ABS, true),
     )
 }
 
@@ -200,12 +218,14 @@ fn libm_bounds(y: f64) -> W {
 ///
 /// - Narrower than [`TRIG_POINT_WIDTH`]: sin(c) ± r and cos(c) ± r from the midpoint c and
 ///   radius r (|sin x − sin c| ≤ |x − c|), one ulp outward.
-/// - Narrower than π/2: libm at both ends. A function's interior extremum is where the other
-///   vanishes; a zero of cos lies in x exactly when cos has no certain common sign at the ends
-///   (zeros of cos are π apart, farther than the width). There sin is ±1, with the sign sin has
-///   at either end (within π/2 of the zero, sin keeps its sign); it is read at the end where
-///   |sin| is larger (at least sin(π/4) there), whose sign no rounding can flip. Likewise for
-///   cos, where sin vanishes.
+/// - Narrower than [`TRIG_ENDS_WIDTH`] (w < π): libm at both ends. A function's interior
+///   extremum is where the other vanishes; a zero z of cos lies in x exactly when cos has no
+///   certain common sign at the ends (zeros of cos are π apart, farther than the width). There
+///   sin is ±1, with the sign sin has at the nearer end (within w/2 < π/2 of z, where sin keeps
+///   its sign). The nearer end is the one where |sin| is larger: |sin| is cos δ at distance δ
+///   from z, and the farther end's |cos δ₂| = cos(π − δ₂) exceeds the nearer's cos δ₁ only if
+///   δ₁ + δ₂ = w > π. There |sin| ≥ cos(w/2) ≥ cos 1.5 > 0.07, a sign no rounding can flip.
+///   Likewise for cos, where sin vanishes.
 /// - Otherwise through `gse_interval`'s sin and cos.
 pub fn sin_cos(x: W) -> (W, W) {
     const FULL: W = W { lo: -1.0, hi: 1.0 };
@@ -225,9 +245,14 @@ pub fn sin_cos(x: W) -> (W, W) {
         };
         return (around(c.sin()), around(c.cos()));
     }
-    if width < std::f64::consts::FRAC_PI_2 {
-        let (sa, sb) = (libm_bounds(x.lo.sin()), libm_bounds(x.hi.sin()));
-        let (ca, cb) = (libm_bounds(x.lo.cos()), libm_bounds(x.hi.cos()));
+    if width < TRIG_ENDS_WIDTH {
+        let ((sa, ca), (sb, cb)) = (x.lo.sin_cos(), x.hi.sin_cos());
+        let (sa, sb, ca, cb) = (
+            libm_bounds(sa),
+            libm_bounds(sb),
+            libm_bounds(ca),
+            libm_bounds(cb),
+        );
         // f over x, with the extremum where `other` may vanish.
         let range = |fa: W, fb: W, oa: W, ob: W| {
             let (mut lo, mut hi) = (fa.lo.min(fb.lo), fa.hi.max(fb.hi));
@@ -286,6 +311,9 @@ mod tests {
             }
             assert!(holds(x.mul_f(c), xi * c));
             assert!(holds(x.add_f(c), xi + c));
+            if x.hi < 700.0 {
+                assert!(holds(exp(x), xi.exp()));
+            }
         }
     }
 }
@@ -300,7 +328,7 @@ mod trig_tests {
     fn cases() -> Vec<W> {
         let mut rng = crate::rng::SplitMix64::new(12);
         let widths = [
-            0.0, 1e-15, 1e-10, 1e-9, 2e-9, 1e-6, 0.01, 0.5, 1.5, 1.57, 1.58, 3.0, 7.0,
+            0.0, 1e-15, 1e-10, 1e-9, 2e-9, 1e-6, 0.01, 0.5, 1.5, 1.57, 1.58, 2.5, 2.99, 3.0, 7.0,
         ];
         let mut out = Vec::new();
         for _ in 0..3000 {
@@ -340,7 +368,7 @@ mod trig_tests {
         let sign = |j: i32| 1 - 2 * j.rem_euclid(2);
         for k in -30i32..=30 {
             let e = f64::from(k) * FRAC_PI_2;
-            for w in [1e-6, 0.3, 1.5] {
+            for w in [1e-6, 0.3, 1.5, 2.9] {
                 let (sin, cos) = sin_cos(W::new(e - 0.4 * w, e + 0.6 * w));
                 // cos(jπ) = (−1)^j; sin(jπ + π/2) = (−1)^j.
                 let (f, value) = if k % 2 == 0 {
