@@ -132,7 +132,8 @@ pub struct GseSum {
 struct Shared {
     inv: W,
     inv_sq: W,
-    c: (W, W),
+    /// c(δ) and c'(δ), or `None` where c = 1.
+    c: Option<(W, W)>,
 }
 
 /// The term's value and partials (T, T_s, T_δ).
@@ -228,12 +229,14 @@ impl GseSum {
         (sin.mul_f(r.a), cos.mul_f(r.a).mul_f(r.omega))
     }
 
-    /// T, T_s, T_δ from the factors (see the module docs), for f64 or ranges alike.
+    /// T, T_s, T_δ from the factors (see the module docs), for f64 or ranges alike; the bump
+    /// factor c(δ), c'(δ) is `None` where it is 1 (the ratio families), which saves its products.
+    #[inline(always)]
     fn partials<N: Num>(
         phi: f64,
         s: N,
         p: Partials<N>,
-        c: (N, N),
+        c: Option<(N, N)>,
         g: Option<(N, N)>,
     ) -> Partials<N> {
         let (pv, ps, pd) = p;
@@ -241,20 +244,23 @@ impl GseSum {
         if let Some((g, dg)) = g {
             let sm1 = s - N::cst(1.0);
             let (b, bs) = (g * sm1, dg * sm1 + g);
-            let (c, dc) = c;
-            t = (t.0 + c * b, t.1 + c * bs, t.2 + dc * b);
+            t = match c {
+                Some((c, dc)) => (t.0 + c * b, t.1 + c * bs, t.2 + dc * b),
+                None => (t.0 + b, t.1 + bs, t.2),
+            };
         }
         t
     }
 
-    /// The bump factor c(δ), c'(δ) at a point: the same for every term, so computed once.
-    fn factor_at(&self, delta: f64) -> (f64, f64) {
+    /// The bump factor c(δ), c'(δ) at a point (`None`: c = 1): the same for every term, so
+    /// computed once.
+    fn factor_at(&self, delta: f64) -> Option<(f64, f64)> {
         match &self.part {
             Part::InversePower(_, k) => {
                 let c = (1.0 / delta).powi(*k);
-                (c, -f64::from(*k) * c / delta)
+                Some((c, -f64::from(*k) * c / delta))
             }
-            _ => (1.0, 0.0),
+            _ => None,
         }
     }
 
@@ -265,9 +271,9 @@ impl GseSum {
         let c = match &self.part {
             Part::InversePower(_, k) => {
                 let c = powi(inv, *k);
-                (c, c.mul(inv).mul_f(-f64::from(*k)))
+                Some((c, c.mul(inv).mul_f(-f64::from(*k))))
             }
-            _ => (W::point(1.0), W::point(0.0)),
+            _ => None,
         };
         Shared {
             inv,
