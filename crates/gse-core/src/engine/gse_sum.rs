@@ -197,6 +197,7 @@ impl GseSum {
     }
 
     /// f and f' over r ∈ [lo, hi] ⊆ [0, 1]: f decreasing, so [f(hi), f(lo)] exactly.
+    #[inline(always)]
     fn f_range(&self, r: W) -> (W, W) {
         match self.part {
             Part::Exponential(a) => {
@@ -221,7 +222,7 @@ impl GseSum {
     }
 
     /// g, g' over a range of s.
-    #[inline]
+    #[inline(always)]
     fn g_range(r: Ripple, s: W) -> (W, W) {
         let p = s.mul_f(r.omega).add_f(r.theta);
         let e = 8.0 * U * (p.lo.abs().max(p.hi.abs()) + r.theta.abs());
