@@ -522,7 +522,9 @@ impl<S: TermShape> TermSum<S> {
         }
     }
 
-    /// The sum and its derivative at `t` along `ray` (plain f64, for refinement).
+    /// The sum and its derivative at `t` along `ray` (plain f64, for refinement). Inlined, so
+    /// that [`TermSum::value`], which drops the derivative, does not compute it.
+    #[inline(always)]
     pub fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
         let x = ray.at(t);
         let (mut f, mut df) = (0.0, 0.0);
