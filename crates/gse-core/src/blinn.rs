@@ -32,7 +32,7 @@ pub struct BlinnAtom {
 impl BlinnAtom {
     /// An atom at a finite `centre` with `radius > 0` and `blobbiness < 0`.
     /// The reach of a blobbiness near 0 grows like R √(ln(10⁴ n) / |B|): a blobbiness whose
-    /// reach could pass [`MAX_LENGTH`] (for the most atoms a molecule may have) is refused.
+    /// reach could pass `MAX_LENGTH` (for the most atoms a molecule may have) is refused.
     pub fn new(centre: DVec3, radius: f64, blobbiness: f64) -> Result<BlinnAtom, ModelError> {
         let radius = length("radius", radius)?;
         let blobbiness = negative("blobbiness", blobbiness)?;

@@ -193,7 +193,7 @@ impl Field for GseModel {
     /// With every weight ≥ 0 and no bumps, the weighted average of the distances lies between
     /// the least and the greatest d_i over the points of positive weight, so the surface lies in
     /// the union of the balls B(p_i, d) of those points (SPEC §1); for `inverse-power` models
-    /// those balls are shrunk further by [`crate::tight_balls`]. Otherwise a far-field ball.
+    /// those balls are shrunk further by `tight_balls`. Otherwise a far-field ball.
     fn bounds(&self) -> Option<Bounds> {
         let pts = self.points();
         if self.weights_never_flip() {

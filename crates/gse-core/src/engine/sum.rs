@@ -403,8 +403,9 @@ impl<S: TermShape> TermSum<S> {
         }));
     }
 
-    /// Encloses the sum and its derivative over the segment `t` of `ray`; see [`tighten`] for
-    /// the point values that narrow it.
+    /// Encloses the sum and its derivative over the segment `t` of `ray`, narrowed by point
+    /// values (the midpoint's, and on a monotone segment the ends') only where a root search
+    /// needs them.
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         thread_local! {
             static ARGS: std::cell::RefCell<Vec<ArgRange>> = const { std::cell::RefCell::new(Vec::new()) };

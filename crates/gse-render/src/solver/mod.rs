@@ -7,19 +7,21 @@
 //! - [`MarchSolver`] (`march`): fixed-step sampling for a sign change, then bisection: the naive
 //!   method, for comparison; misses features thinner than its step.
 //! - The certified reference (`reference`): the interval isolation with no monotonicity shortcut
-//!   and a much finer tolerance, used by the no-holes test as a second opinion (it shares the
-//!   enclosures, so the independent judge is the high-precision truth in `tests/`).
+//!   and a much finer tolerance, used by the no-holes test as a second opinion. It runs on
+//!   `World::reference`: F's generic `Dual<Interval>` enclosure over the whole ray inside the
+//!   world's extent, sharing neither the engine's enclosures nor the objects' bounds (the
+//!   high-precision truth in `tests/` is a third, sharing no code at all).
 //!
 //! **Tolerances follow the object and the ray, never the scene.** A segment is resolved to
-//! [`Resolution::length`]: a fraction of the object's [feature size](gse_core::Field::feature_size)
+//! `Resolution::length`: a fraction of the object's [feature size](gse_core::Field::feature_size)
 //! (d for a GSE model, the smallest atom radius for blobs), but never below a few ulps of the
 //! ray parameter and of the ray's origin, where no enclosure can decide any more. A far-away
 //! point or atom in the same scene, or a camera 10¹² away, changes neither.
 //!
-//! **Every loop is bounded.** Isolation stops at [`MAX_DEPTH`](interval) halvings and at the work
-//! cap (enclosures plus refinement steps per search, [`RenderOptions::work_cap`]
-//! (crate::RenderOptions::work_cap)); refinement takes at most 100 steps; marching at most
-//! 65,536 samples per segment. A search that reaches the cap is counted
+//! **Every loop is bounded.** Isolation stops at `MAX_DEPTH` halvings and at the work cap
+//! (enclosures plus refinement steps per search,
+//! [`RenderOptions::work_cap`](crate::RenderOptions::work_cap)); refinement takes at most 100
+//! steps; marching at most 65,536 samples per segment. A search that reaches the cap is counted
 //! ([`Counters::capped`]) and reports an uncertified hit where it stopped: undecided space is
 //! never reported as empty.
 
