@@ -38,7 +38,7 @@ use crate::model::{BumpFn, GseModel, ShapeFamily};
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
-use std::cell::RefCell;
+use std::cell::Cell;
 use std::ops::{Add, Div, Mul, Sub};
 
 /// The unit roundoff.
@@ -326,13 +326,17 @@ impl GseSum {
     /// Encloses the sum and its derivative over the segment `t` of `ray`, narrowed by point
     /// values (the midpoint's, and on a monotone segment the ends') only where a root search
     /// needs them.
+    #[inline(always)]
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         thread_local! {
-            static ARGS: RefCell<Vec<ArgRange>> = const { RefCell::new(Vec::new()) };
+            static ARGS: Cell<Vec<ArgRange>> = const { Cell::new(Vec::new()) };
         }
         let seg = Segment::new(ray, t);
         let n = self.points.len();
-        let natural = ARGS.with_borrow_mut(|args| {
+        // Taken out and put back, so that the loops inline into vector code (`super::simd`).
+        let mut args = ARGS.take();
+        let natural = {
+            let args = &mut args;
             args.clear();
             args.extend((0..n).map(|i| self.points.segment_arg(i, &seg)));
             let (delta, ddelta) = max_distance(args);
@@ -355,7 +359,8 @@ impl GseSum {
                 df: df.interval(n + 1),
                 ends: None,
             }
-        });
+        };
+        ARGS.set(args);
         tighten(self, ray, t, natural)
     }
 
@@ -418,13 +423,16 @@ impl GseSum {
 }
 
 impl PointValues for GseSum {
+    #[inline(always)]
     fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N] {
         thread_local! {
-            static ARGS: RefCell<Vec<Span>> = const { RefCell::new(Vec::new()) };
+            static ARGS: Cell<Vec<Span>> = const { Cell::new(Vec::new()) };
         }
         let n = self.points.len();
         let points = RayPoints::new(ray, ts);
-        ARGS.with_borrow_mut(|args| {
+        let mut args = ARGS.take();
+        let out = {
+            let args = &mut args;
             // Point j's arguments are args[i * N + j].
             args.clear();
             for i in 0..n {
@@ -448,7 +456,9 @@ impl PointValues for GseSum {
                 *out = f.interval(n);
             }
             out
-        })
+        };
+        ARGS.set(args);
+        out
     }
 }
 

@@ -19,21 +19,26 @@
 //! directed-rounding interval operations.
 //!
 //! [`RootFn`] chooses an object's root function once, when it is built: the engine's sum when
-//! the family has a shape, else F itself through the field's own enclosure (the GSE families
-//! whose terms depend on d_max — `exponential`, `gaussian` — and bumps, until they get
-//! two-argument shapes). The model types know nothing of the engine; the engine reads them.
+//! the family has a shape ([`GseSum`] for the GSE terms of two arguments, d_i and d_max), else F
+//! itself through the field's own enclosure (only a non-integer k with a bump). The model types
+//! know nothing of the engine; the engine reads them.
+//!
+//! The term loops run [`LANES`] terms at a time in branch-free code the compiler vectorises,
+//! compiled twice — for the baseline CPU and for AVX2, chosen at run time (`simd.rs`, the one
+//! `unsafe` call in the workspace) — and computing the same bits either way.
 //! [`RootFn::reference`] is the independent second opinion: F itself in the generic
 //! `Dual<Interval>` enclosure, sharing no code with the engine.
 
 mod gse_sum;
 pub mod shape;
 pub mod shapes;
+mod simd;
 mod slab;
 mod sum;
 mod wide;
 
 pub use gse_sum::GseSum;
-pub use shape::{Arg, Span, TermShape};
+pub use shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape};
 pub use shapes::{BlinnTerm, InversePower, Linear, WyvillTerm};
 pub use slab::FrustumSlab;
 pub(crate) use sum::sum_interval;
@@ -140,11 +145,26 @@ impl RootFn {
     /// Encloses S and S' over the segment `t` of `ray`.
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         match &self.kind {
-            Kind::InversePower(s) => s.enclose(ray, t),
-            Kind::Linear(s) => s.enclose(ray, t),
-            Kind::Blinn(s) => s.enclose(ray, t),
-            Kind::Wyvill(s) => s.enclose(ray, t),
-            Kind::Gse(s) => s.enclose(ray, t),
+            Kind::InversePower(s) => simd::widest(
+                #[inline(always)]
+                || s.enclose(ray, t),
+            ),
+            Kind::Linear(s) => simd::widest(
+                #[inline(always)]
+                || s.enclose(ray, t),
+            ),
+            Kind::Blinn(s) => simd::widest(
+                #[inline(always)]
+                || s.enclose(ray, t),
+            ),
+            Kind::Wyvill(s) => simd::widest(
+                #[inline(always)]
+                || s.enclose(ray, t),
+            ),
+            Kind::Gse(s) => simd::widest(
+                #[inline(always)]
+                || s.enclose(ray, t),
+            ),
             Kind::Field(f) => f.enclose(ray, t),
             Kind::Reference(f) => f.enclose_generic(ray, t),
         }

@@ -12,6 +12,35 @@ use std::fmt::Debug;
 /// A range [lo, hi] of f64 bounds (either may be infinite), rounded outward by whoever built it.
 pub type Span = (f64, f64);
 
+/// How many terms the engine's vector loops take at once (four f64: one AVX2 register).
+pub const LANES: usize = 4;
+
+/// One f64 per lane.
+pub type Lanes = [f64; LANES];
+
+/// The ranges of h and h' for [`LANES`] terms, one array per bound (so that a vector loop
+/// holds each in one register).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LaneRanges {
+    /// Lower bounds of h.
+    pub h_lo: Lanes,
+    /// Upper bounds of h.
+    pub h_hi: Lanes,
+    /// Lower bounds of h'.
+    pub dh_lo: Lanes,
+    /// Upper bounds of h'.
+    pub dh_hi: Lanes,
+}
+
+impl LaneRanges {
+    /// Lane `l`'s ranges.
+    #[inline(always)]
+    pub fn set(&mut self, l: usize, (h, dh): (Span, Span)) {
+        (self.h_lo[l], self.h_hi[l]) = h;
+        (self.dh_lo[l], self.dh_hi[l]) = dh;
+    }
+}
+
 /// What a term is a function of.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Arg {
@@ -38,6 +67,19 @@ pub trait TermShape: Clone + Debug + PartialEq + Send + Sync {
 
     /// The ranges of h and h' over [lo, hi], rounded outward.
     fn ranges(&self, p: Self::Param, lo: f64, hi: f64) -> (Span, Span);
+
+    /// [`TermShape::ranges`] for [`LANES`] terms at once, the same bits lane by lane. The
+    /// default goes lane by lane; a shape whose ranges can be computed without branches
+    /// overrides it so that the lanes vectorise (the engine's tests hold each override equal
+    /// to the lane-by-lane result).
+    #[inline(always)]
+    fn ranges_lanes(&self, p: &[Self::Param; LANES], lo: &Lanes, hi: &Lanes) -> LaneRanges {
+        let mut out = LaneRanges::default();
+        for l in 0..LANES {
+            out.set(l, self.ranges(p[l], lo[l], hi[l]));
+        }
+        out
+    }
 
     /// The range of h alone over [lo, hi], rounded outward (point enclosures).
     fn value_range(&self, p: Self::Param, lo: f64, hi: f64) -> Span {
@@ -89,17 +131,23 @@ pub trait TermShape: Clone + Debug + PartialEq + Send + Sync {
 /// upward. (An ulp step by `next_down` would do too, at several times the instructions.) An
 /// overflowed bound is brought back to the largest finite number on the safe side, so that
 /// [+∞, +∞] never stands for a huge finite value.
+///
+/// Written as selects, so that it vectorises: x + e is x for x = +∞ (e = ∞) and NaN for
+/// x = −∞, which is the case replaced.
 #[inline(always)]
 pub fn widen(x: f64, up: bool) -> f64 {
-    if !x.is_finite() {
-        return match (x == f64::INFINITY, x == f64::NEG_INFINITY, up) {
-            (true, _, false) => f64::MAX,
-            (_, true, true) => -f64::MAX,
-            _ => x,
-        };
-    }
     let e = x.abs() * (3.0 * U) + ETA;
-    if up { x + e } else { x - e }
+    if up {
+        if x == f64::NEG_INFINITY {
+            -f64::MAX
+        } else {
+            x + e
+        }
+    } else if x == f64::INFINITY {
+        f64::MAX
+    } else {
+        x - e
+    }
 }
 
 /// `x` widened by a relative error `rel` and an absolute one `abs` (both ≥ 0), down or up.
@@ -111,15 +159,38 @@ pub fn widen(x: f64, up: bool) -> f64 {
 /// An infinite bound is brought back as in [`widen`].
 #[inline(always)]
 pub fn widen_by(x: f64, rel: f64, abs: f64, up: bool) -> f64 {
-    if !x.is_finite() {
-        return widen(x, up);
-    }
     let a = x.abs();
     let e = (rel * a + abs) * (1.0 + 8.0 * U) + 4.0 * U * a + ETA;
-    if up { x + e } else { x - e }
+    // Both sides computed and one chosen, without a branch, so that lanes vectorise.
+    let y = if up { x + e } else { x - e };
+    if x.is_finite() { y } else { widen(x, up) }
 }
 
 /// The unit roundoff, 2⁻⁵³.
 const U: f64 = f64::EPSILON * 0.5;
 /// The smallest subnormal.
 const ETA: f64 = f64::from_bits(1);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The select-only widenings keep the special values of the branches they replaced: an
+    /// overflowed bound comes back as the largest finite number on the safe side only.
+    #[test]
+    fn widenings_keep_their_special_values() {
+        let (inf, max) = (f64::INFINITY, f64::MAX);
+        for w in [|x, up| widen(x, up), |x, up| widen_by(x, 8.0 * U, ETA, up)]
+            as [fn(f64, bool) -> f64; 2]
+        {
+            assert_eq!(w(inf, false), max);
+            assert_eq!(w(inf, true), inf);
+            assert_eq!(w(-inf, true), -max);
+            assert_eq!(w(-inf, false), -inf);
+            assert!(w(f64::NAN, true).is_nan() && w(f64::NAN, false).is_nan());
+            for x in [0.0, 1.0, -1.0, 1e-310, 1e300, -max] {
+                assert!(w(x, false) < x && w(x, true) > x || x.abs() == max, "{x}");
+            }
+        }
+    }
+}

@@ -29,7 +29,7 @@
 //!   one each: C within 7u relative; C' = (1 − q)(12q − 22)/9 within 6u (12q − 22 ∈ [−22, −10]
 //!   cannot cancel). Both are widened by 8u relative and 2⁻¹⁰⁷⁴ absolute, then one ulp.
 
-use super::shape::{Arg, Span, TermShape, widen, widen_by};
+use super::shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape, widen, widen_by};
 use gse_interval::LIBM_ULPS;
 
 /// The unit roundoff, 2⁻⁵³.
@@ -181,27 +181,51 @@ impl InversePower {
         (p * (s - 1.0), self.dh_from(q, s))
     }
 
+    /// [`TermShape::ranges`] over lanes, with the powers (s^-k, s^(−k−1)) from 1/s by `pow`.
+    #[inline(always)]
+    fn lanes_with(&self, lo: &Lanes, hi: &Lanes, pow: impl Fn(f64) -> (f64, f64)) -> LaneRanges {
+        let h_dh = |s: f64| {
+            let (p, q) = pow(1.0 / s);
+            (p * (s - 1.0), self.dh_from(q, s))
+        };
+        let mut out = LaneRanges::default();
+        for l in 0..LANES {
+            let (lo, hi) = (lo[l], hi[l]);
+            let ((ha, (da, ea)), (hb, (db, eb))) = (h_dh(lo), h_dh(hi));
+            let peak = lo < self.peak && self.peak < hi;
+            let trough = lo < self.trough && self.trough < hi;
+            let h_max = if peak { self.h_peak } else { ha.max(hb) };
+            let abs = ea.max(eb);
+            let d_min = if trough { self.dh_trough.0 } else { da.min(db) };
+            let abs_min = if trough {
+                abs.max(self.dh_trough.1)
+            } else {
+                abs
+            };
+            out.h_lo[l] = self.down(ha.min(hb), 0.0);
+            out.h_hi[l] = self.up(h_max, 0.0);
+            out.dh_lo[l] = self.down(d_min, abs_min);
+            out.dh_hi[l] = self.up(da.max(db), abs);
+        }
+        out
+    }
+
     /// x widened down by the relative term error and an absolute error `abs`. `term_err` is
     /// twice the derived relative error and `abs` 1.5 times the derived absolute one, so the
     /// widening's own two roundings (each ≤ u of numbers at most |x| + abs) are inside the
     /// slack; an infinite bound goes through [`widen`].
+    /// (Both sides are computed and one chosen, without a branch, so that lanes vectorise.)
     #[inline(always)]
     fn down(&self, x: f64, abs: f64) -> f64 {
-        if x.is_finite() {
-            x - self.term_err * x.abs() - abs
-        } else {
-            widen(x, false)
-        }
+        let y = x - self.term_err * x.abs() - abs;
+        if x.is_finite() { y } else { widen(x, false) }
     }
 
     /// x widened up likewise.
     #[inline(always)]
     fn up(&self, x: f64, abs: f64) -> f64 {
-        if x.is_finite() {
-            x + self.term_err * x.abs() + abs
-        } else {
-            widen(x, true)
-        }
+        let y = x + self.term_err * x.abs() + abs;
+        if x.is_finite() { y } else { widen(x, true) }
     }
 }
 
@@ -244,6 +268,36 @@ impl TermShape for InversePower {
             (self.down(h_min, 0.0), self.up(h_max, 0.0)),
             (self.down(d_min, abs_min), self.up(d_max, abs)),
         )
+    }
+
+    /// With an integer k ≤ 4, the power is chosen once for all lanes, and each lane's code
+    /// is [`TermShape::ranges`]'s without its branches: at s = 0 the general formula already
+    /// gives h = −∞, h' = +∞ and no absolute error (1/0 = ∞, and the NaN of 0·∞ in the error
+    /// is taken as 0), so the same bits come out.
+    #[inline(always)]
+    fn ranges_lanes(&self, _: &[(); LANES], lo: &Lanes, hi: &Lanes) -> LaneRanges {
+        match self.k_int {
+            Some(1) => self.lanes_with(lo, hi, |r| (r, r * r)),
+            Some(2) => self.lanes_with(lo, hi, |r| {
+                let r2 = r * r;
+                (r2, r2 * r)
+            }),
+            Some(3) => self.lanes_with(lo, hi, |r| {
+                let r2 = r * r;
+                (r2 * r, r2 * r2)
+            }),
+            Some(4) => self.lanes_with(lo, hi, |r| {
+                let r4 = (r * r) * (r * r);
+                (r4, r4 * r)
+            }),
+            _ => {
+                let mut out = LaneRanges::default();
+                for l in 0..LANES {
+                    out.set(l, self.ranges((), lo[l], hi[l]));
+                }
+                out
+            }
+        }
     }
 
     #[inline(always)]
@@ -416,9 +470,18 @@ impl TermShape for WyvillTerm {
         // C decreasing, C' increasing on [0, 1]; both constant (0) beyond.
         let ((c_a, d_a), (c_b, d_b)) = (Self::c_dc(lo.min(1.0)), Self::c_dc(hi.min(1.0)));
         let w = |x: f64, up: bool| widen_by(x, WYVILL_ERR, ETA, up);
+        // From s = 1 on, C = C' = 0 exactly, and so are the bounds they are clamped to; the
+        // widening is then skipped (by a select: widening 0 makes subnormals, which are slow).
+        let past = hi >= 1.0;
         (
-            (w(c_b, false).max(0.0), w(c_a, true)),
-            (w(d_a, false), w(d_b, true).min(0.0)),
+            (
+                if past { 0.0 } else { w(c_b, false).max(0.0) },
+                w(c_a, true),
+            ),
+            (
+                w(d_a, false),
+                if past { 0.0 } else { w(d_b, true).min(0.0) },
+            ),
         )
     }
 

@@ -20,6 +20,16 @@
 //!    natural form does not, and on a monotone segment whose sign is still open, with the forms
 //!    about both ends, whose values then certify the root without another pass.
 //!
+//! **Lanes.** Over a ray segment, steps 1–3 run [`LANES`] terms at a time: the per-term vectors
+//! are padded to whole lanes, every branch is a select (both sides computed, one kept), and
+//! every bounds check is one per chunk, so that each step is one vector operation
+//! ([`super::simd`] runs it with AVX2 where the CPU has it). The argument ranges are the scalar
+//! [`TermSum::segment_arg`]'s operations in the same order, hence the same bits (a chunk with a
+//! bound that is not finite takes the scalar path); a lane meeting 0 · ∞ in a product takes the
+//! scalar special case. Each lane keeps its own running sums, added at the end: the rounding
+//! bound of step 3 holds for any order of the n additions. Blinn's complement takes two
+//! passes: every term's ranges, then the largest term j, then the sum without j.
+//!
 //! **Rounding** (u = 2⁻⁵³, η = 2⁻¹⁰⁷⁴; |·|₁ sums magnitudes; ŵ = fl(o − p), W = |ŵ|₁,
 //! V = |v|₁). Each bound is about twice what the steps below give, for the roundings of the
 //! bounds themselves:
@@ -49,7 +59,10 @@
 //! The conformance suite (`tests/engine_conformance.rs`) holds every family's enclosures against
 //! `Dual<Interval>` point enclosures of F itself along the segment, from near and far cameras.
 
-use super::shape::{Arg, Span, TermShape, widen};
+// Lane loops index several arrays by the lane, on purpose: each becomes one vector operation.
+#![allow(clippy::needless_range_loop)]
+
+use super::shape::{Arg, LANES, LaneRanges, Lanes as L, Span, TermShape, widen};
 use super::shapes::U;
 use super::slab::FrustumSlab;
 use super::wide::W;
@@ -57,12 +70,43 @@ use crate::field::Enclosure;
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
+use std::cell::Cell;
 
 /// Widening of a distance over a box: 32u of the magnitudes it was computed from (each
 /// coordinate difference one rounding, the norm 2.6u: far inside this).
 const DIST_ERR: f64 = 32.0 * U;
 /// The smallest subnormal.
 const ETA: f64 = f64::from_bits(1);
+
+/// [`LANES`] terms' argument ranges (see [`TermSum::segment_lanes`]), one array per field so
+/// that a vector loop loads each with one instruction.
+#[derive(Clone, Copy, Default)]
+pub(super) struct ArgLanes {
+    lo: L,
+    hi: L,
+    slope_lo: L,
+    slope_hi: L,
+    finite: bool,
+}
+
+impl ArgLanes {
+    /// Lane `l`'s range (without the ends' bounds).
+    #[inline(always)]
+    fn arg(&self, l: usize) -> ArgRange {
+        ArgRange {
+            lo: self.lo[l],
+            hi: self.hi[l],
+            slope: (self.slope_lo[l], self.slope_hi[l]),
+            ends: ((0.0, 0.0), (0.0, 0.0)),
+        }
+    }
+}
+
+/// `if c { x } else { y }`, written so that it compiles to a blend.
+#[inline(always)]
+fn select(c: bool, x: f64, y: f64) -> f64 {
+    if c { x } else { y }
+}
 
 /// One term: a centre, its weight, its unit (d, or R² for atoms) and the shape's parameter.
 #[derive(Clone, Copy, Debug)]
@@ -78,10 +122,16 @@ pub struct Term<P> {
 }
 
 /// `offset + Σ_i w_i h(s_i)`: see the module docs.
+///
+/// The per-term vectors are padded with copies of the last term to a whole number of
+/// [`LANES`], so that every lane of a vector loop loads from memory; the padding lanes'
+/// results are dropped.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TermSum<S: TermShape> {
     shape: S,
     offset: f64,
+    /// How many terms (without the padding).
+    n: usize,
     xs: Vec<f64>,
     ys: Vec<f64>,
     zs: Vec<f64>,
@@ -90,6 +140,15 @@ pub struct TermSum<S: TermShape> {
     weights: Vec<f64>,
     inv_unit: Vec<f64>,
     params: Vec<S::Param>,
+}
+
+/// `v` padded with copies of its last element to a multiple of [`LANES`].
+fn padded<T: Copy>(v: impl Iterator<Item = T>) -> Vec<T> {
+    let mut v: Vec<T> = v.collect();
+    if let Some(&last) = v.last() {
+        v.resize(v.len().div_ceil(LANES) * LANES, last);
+    }
+    v
 }
 
 /// A range of the argument in units, with the range of its slope along the ray.
@@ -162,7 +221,7 @@ pub(super) struct Acc {
 }
 
 impl Acc {
-    #[inline]
+    #[inline(always)]
     pub(super) fn add(&mut self, (lo, hi): Span) {
         self.lo += lo;
         self.hi += hi;
@@ -174,12 +233,58 @@ impl Acc {
     }
 }
 
-/// The term held back to be taken as its complement (see [`TermShape::COMPLEMENT`]).
-struct Held {
-    i: usize,
-    r: ArgRange,
-    h: Span,
-    dh: Span,
+/// [`LANES`] ranges, one array per bound.
+#[derive(Default)]
+struct LaneSpan {
+    lo: L,
+    hi: L,
+}
+
+impl LaneSpan {
+    #[inline(always)]
+    fn set(&mut self, l: usize, (lo, hi): Span) {
+        (self.lo[l], self.hi[l]) = (lo, hi);
+    }
+}
+
+/// [`LANES`] running sums ([`Acc`]), one array per field.
+#[derive(Default)]
+struct LaneAcc {
+    lo: L,
+    hi: L,
+    mag: L,
+}
+
+impl LaneAcc {
+    /// Adds the first `live` lanes of `x`.
+    #[inline(always)]
+    fn add(&mut self, x: &LaneSpan, live: usize) {
+        if live >= LANES {
+            for l in 0..LANES {
+                self.lo[l] += x.lo[l];
+                self.hi[l] += x.hi[l];
+                self.mag[l] += finite_mag(x.lo[l], x.hi[l]);
+            }
+        } else {
+            for l in 0..live {
+                self.lo[l] += x.lo[l];
+                self.hi[l] += x.hi[l];
+                self.mag[l] += finite_mag(x.lo[l], x.hi[l]);
+            }
+        }
+    }
+
+    /// The lanes' sums added. The additions' roundings are inside the widening of
+    /// [`Acc::interval`], which counts every term: a sum split into parts and the parts
+    /// added is still a sum of n terms, whose error is within (n − 1)u·Σ|terms|.
+    #[inline(always)]
+    fn total(&self) -> Acc {
+        Acc {
+            lo: self.lo.iter().sum(),
+            hi: self.hi.iter().sum(),
+            mag: self.mag.iter().sum(),
+        }
+    }
 }
 
 impl<S: TermShape> TermSum<S> {
@@ -194,13 +299,14 @@ impl<S: TermShape> TermSum<S> {
         TermSum {
             shape,
             offset,
-            xs: terms.iter().map(|t| t.centre.x).collect(),
-            ys: terms.iter().map(|t| t.centre.y).collect(),
-            zs: terms.iter().map(|t| t.centre.z).collect(),
-            magnitudes: terms.iter().map(|t| t.centre.abs().element_sum()).collect(),
-            weights: terms.iter().map(|t| t.weight).collect(),
-            inv_unit: terms.iter().map(|t| 1.0 / t.unit).collect(),
-            params: terms.iter().map(|t| t.param).collect(),
+            n: terms.len(),
+            xs: padded(terms.iter().map(|t| t.centre.x)),
+            ys: padded(terms.iter().map(|t| t.centre.y)),
+            zs: padded(terms.iter().map(|t| t.centre.z)),
+            magnitudes: padded(terms.iter().map(|t| t.centre.abs().element_sum())),
+            weights: padded(terms.iter().map(|t| t.weight)),
+            inv_unit: padded(terms.iter().map(|t| 1.0 / t.unit)),
+            params: padded(terms.iter().map(|t| t.param)),
         }
     }
 
@@ -211,7 +317,7 @@ impl<S: TermShape> TermSum<S> {
 
     /// How many terms.
     pub fn len(&self) -> usize {
-        self.weights.len()
+        self.n
     }
 
     /// Term `i`'s weight.
@@ -222,7 +328,7 @@ impl<S: TermShape> TermSum<S> {
 
     /// Whether there are none (then the sum is its offset).
     pub fn is_empty(&self) -> bool {
-        self.weights.is_empty()
+        self.n == 0
     }
 
     /// The terms' centres and weights.
@@ -371,17 +477,6 @@ impl<S: TermShape> TermSum<S> {
         self.in_units(i, (near - err).max(0.0), far + err)
     }
 
-    /// h and h' over [lo, hi], or the tail beyond the cut-off.
-    #[inline(always)]
-    fn term_ranges(&self, i: usize, lo: f64, hi: f64) -> (Span, Span) {
-        let p = self.params[i];
-        if lo >= self.shape.cutoff(p) {
-            self.shape.tail(p)
-        } else {
-            self.shape.ranges(p, lo, hi)
-        }
-    }
-
     /// h over [lo, hi], or the tail's.
     #[inline(always)]
     fn value_range(&self, i: usize, lo: f64, hi: f64) -> Span {
@@ -393,65 +488,288 @@ impl<S: TermShape> TermSum<S> {
         }
     }
 
-    /// Every term's argument range over the segment, into `out`.
-    pub(super) fn segment_args(&self, seg: &Segment, out: &mut Vec<ArgRange>) {
+    /// Every term's argument range over the segment, into `out`, [`LANES`] terms a chunk.
+    #[inline(always)]
+    pub(super) fn segment_args(&self, seg: &Segment, out: &mut Vec<ArgLanes>) {
         out.clear();
-        // The ends' bounds are not needed here; leaving them out lets them go uncomputed.
-        out.extend((0..self.len()).map(|i| ArgRange {
-            ends: ((0.0, 0.0), (0.0, 0.0)),
-            ..self.segment_arg(i, seg)
-        }));
+        for base in (0..self.n).step_by(LANES) {
+            let mut lanes = self.segment_lanes(base, seg);
+            if !lanes.finite {
+                // A bound that is not finite takes the scalar path's special cases.
+                for l in 0..LANES {
+                    let r = self.segment_arg(base + l, seg);
+                    (lanes.lo[l], lanes.hi[l]) = (r.lo, r.hi);
+                    (lanes.slope_lo[l], lanes.slope_hi[l]) = r.slope;
+                }
+            }
+            out.push(lanes);
+        }
+    }
+
+    /// [`TermSum::segment_arg`] for the terms `base..base + LANES` (indices past the end
+    /// repeat the last term), without branches so that the lanes vectorise. Every operation
+    /// is the scalar path's, in the same order, so where every bound is finite the results
+    /// are the same bits; `finite` says whether they are.
+    #[inline(always)]
+    fn segment_lanes(&self, base: usize, seg: &Segment) -> ArgLanes {
+        let (a, b, vv, speed) = (seg.a, seg.b, seg.vv, seg.speed);
+        let (o, v) = (seg.ray.origin, seg.ray.dir);
+        let chunk = |xs: &[f64]| -> L { xs[base..base + LANES].try_into().unwrap() };
+        let (xs, ys, zs, inv) = (
+            chunk(&self.xs),
+            chunk(&self.ys),
+            chunk(&self.zs),
+            chunk(&self.inv_unit),
+        );
+        let wx: L = std::array::from_fn(|l| o.x - xs[l]);
+        let wy: L = std::array::from_fn(|l| o.y - ys[l]);
+        let wz: L = std::array::from_fn(|l| o.z - zs[l]);
+        let mut out = ArgLanes::default();
+        let mut finite = true;
+        for l in 0..LANES {
+            let (wx, wy, wz) = (wx[l], wy[l], wz[l]);
+            let w1 = wx.abs() + wy.abs() + wz.abs();
+            let at = |s: f64| {
+                let (x, y, z) = (wx + v.x * s, wy + v.y * s, wz + v.z * s);
+                (x * x + y * y + z * z).sqrt()
+            };
+            let (da, db) = (at(a), at(b));
+            let w_err = 2.0 * U * w1 + ETA;
+            let (ea, eb) = (
+                w_err + seg.end_a + 8.0 * U * da,
+                w_err + seg.end_b + 8.0 * U * db,
+            );
+            let wv = wx * v.x + wy * v.y + wz * v.z;
+            let vertex = -wv * seg.inv_vv;
+            let slack = 1e-9 * (vertex.abs() + seg.ab);
+            let (cx, cy, cz) = (
+                wy * v.z - wz * v.y,
+                wz * v.x - wx * v.z,
+                wx * v.y - wy * v.x,
+            );
+            let line = (cx * cx + cy * cy + cz * cz).sqrt() * seg.inv_speed;
+            let line = line - (8.0 * U * (w1 + line) + ETA);
+            let near = select(
+                vertex < a - slack,
+                da - ea,
+                select(vertex > b + slack, db - eb, line),
+            );
+            let (fa, fb) = (da + ea, db + eb);
+            let far = select(fa > fb, fa, fb);
+            let r = seg.radius;
+            let wide = |x: f64, up: bool| {
+                let e = x.abs() * (3.0 * U) + ETA;
+                if up { x + e } else { x - e }
+            };
+            let (near, far) = (
+                select(r > 0.0, wide(near - r, false), near),
+                select(r > 0.0, wide(far + r, true), far),
+            );
+            let near = select(near > 0.0, near, 0.0);
+            let (lo, hi) = match S::ARG {
+                Arg::Distance => (near, far),
+                Arg::SquaredDistance => {
+                    let lo = wide(near * near, false);
+                    (select(lo > 0.0, lo, 0.0), wide(far * far, true))
+                }
+            };
+            let (lo, hi) = (lo * inv[l], hi * inv[l]);
+            let lo = lo - Self::UNIT_ERR * lo;
+            let (lo, hi) = (select(lo > 0.0, lo, 0.0), hi + Self::UNIT_ERR * hi + ETA);
+            let err = select(ea > eb, ea, eb);
+            let wv_err = 16.0 * U * w1 * seg.v1;
+            let (na, nb) = (wv + a * vv, wv + b * vv);
+            let (ne_a, ne_b) = (wv_err + seg.num_a, wv_err + seg.num_b);
+            let (s_lo, s_hi) = match S::ARG {
+                Arg::Distance => {
+                    let quotient = |n: f64, ne: f64, ds: f64, up: f64| {
+                        let inv = 1.0 / ds;
+                        let e = (ne + speed * err) * inv;
+                        let q = n * inv + up * 2.0 * e;
+                        let q = select(q > -speed, q, -speed);
+                        let q = select(q < speed, q, speed);
+                        select(ds <= 4.0 * err, up * speed, q)
+                    };
+                    (quotient(na, ne_a, da, -1.0), quotient(nb, ne_b, db, 1.0))
+                }
+                Arg::SquaredDistance => (2.0 * (na - 2.0 * ne_a), 2.0 * (nb + 2.0 * ne_b)),
+            };
+            let (s_lo, s_hi) = (s_lo * inv[l], s_hi * inv[l]);
+            let (s_lo, s_hi) = (
+                s_lo - Self::UNIT_ERR * s_lo.abs(),
+                s_hi + Self::UNIT_ERR * s_hi.abs(),
+            );
+            finite &= (lo + hi + s_lo + s_hi + da + db + line).is_finite();
+            out.lo[l] = lo;
+            out.hi[l] = hi;
+            out.slope_lo[l] = s_lo;
+            out.slope_hi[l] = s_hi;
+        }
+        out.finite = finite;
+        out
     }
 
     /// Encloses the sum and its derivative over the segment `t` of `ray`, narrowed by point
     /// values (the midpoint's, and on a monotone segment the ends') only where a root search
     /// needs them.
+    #[inline(always)]
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         thread_local! {
-            static ARGS: std::cell::RefCell<Vec<ArgRange>> = const { std::cell::RefCell::new(Vec::new()) };
+            static ARGS: Cell<Vec<ArgLanes>> = const { Cell::new(Vec::new()) };
         }
+        // Taken out and put back (not borrowed in a closure), so that the loops inline into
+        // the caller's vector code ([`super::simd`]).
+        let mut args = ARGS.take();
         let seg = Segment::new(ray, t);
-        ARGS.with_borrow_mut(|args| {
-            self.segment_args(&seg, args);
-            self.enclose_from(ray, t, args)
-        })
+        self.segment_args(&seg, &mut args);
+        let natural = self.natural(&args);
+        ARGS.set(args);
+        tighten(self, ray, t, natural)
     }
 
-    fn enclose_from(&self, ray: &Ray, t: Interval, args: &[ArgRange]) -> Enclosure {
-        let (mut f, mut df) = (Acc::default(), Acc::default());
-        let mut held: Option<Held> = None;
-        for (i, &r) in args.iter().enumerate() {
-            let (h, dh) = self.term_ranges(i, r.lo, r.hi);
-            let w = self.weights[i];
-            if S::COMPLEMENT && held.as_ref().is_none_or(|k| h.1 > k.h.1) {
-                if let Some(k) = held.replace(Held { i, r, h, dh }) {
-                    let w = self.weights[k.i];
-                    f.add(scaled(w, k.h));
-                    df.add(scaled(w, product_range(k.dh, k.r.slope)));
-                }
-                continue;
-            }
-            f.add(scaled(w, h));
-            df.add(scaled(w, product_range(dh, r.slope)));
+    /// The natural enclosure from every term's argument range.
+    #[inline(always)]
+    fn natural(&self, args: &[ArgLanes]) -> Enclosure {
+        if !S::COMPLEMENT {
+            return self.natural_lanes(args);
         }
-        match held {
-            Some(k) => {
-                // 1 − h_j for the largest term j (weights −1, offset 1: see `new`).
-                let (c, dc) = self
-                    .shape
-                    .complement_ranges(self.params[k.i], k.r.lo, k.r.hi);
-                f.add(c);
-                df.add(product_range(dc, k.r.slope));
+        thread_local! {
+            static RANGES: Cell<Vec<LaneRanges>> = const { Cell::new(Vec::new()) };
+        }
+        // Every term's ranges first, to find the largest term j; then the sum of the others
+        // and 1 − h_j (weights −1, offset 1: see `new`).
+        let mut ranges = RANGES.take();
+        ranges.clear();
+        ranges.extend(
+            args.iter()
+                .enumerate()
+                .map(|(c, a)| self.chunk_ranges(c, a)),
+        );
+        let mut j = 0;
+        for i in 1..self.n {
+            if ranges[i / LANES].h_hi[i % LANES] > ranges[j / LANES].h_hi[j % LANES] {
+                j = i;
             }
-            None => f.add((self.offset, self.offset)),
+        }
+        let (mut f, mut df) = (LaneAcc::default(), LaneAcc::default());
+        for (c, (a, r)) in args.iter().zip(&ranges).enumerate() {
+            self.add_chunk(&mut f, &mut df, c, a, r, Some(j));
+        }
+        RANGES.set(ranges);
+        let (mut f, mut df) = (f.total(), df.total());
+        if self.n == 0 {
+            f.add((self.offset, self.offset));
+        } else {
+            let r = args[j / LANES].arg(j % LANES);
+            let (c, dc) = self.shape.complement_ranges(self.params[j], r.lo, r.hi);
+            f.add(c);
+            df.add(product_range(dc, r.slope));
         }
         let n = self.len() + 1;
-        let natural = Enclosure {
+        Enclosure {
             f: f.interval(n),
             df: df.interval(n),
             ends: None,
+        }
+    }
+
+    /// [`TermSum::natural`] without a complement, [`LANES`] terms at a time into as many
+    /// running sums (their order is free: the rounding bound holds for any order).
+    #[inline(always)]
+    fn natural_lanes(&self, args: &[ArgLanes]) -> Enclosure {
+        // Running sums per lane, one array per field (so that each is one vector).
+        let (mut f, mut df) = (LaneAcc::default(), LaneAcc::default());
+        for (c, chunk) in args.iter().enumerate() {
+            let r = self.chunk_ranges(c, chunk);
+            self.add_chunk(&mut f, &mut df, c, chunk, &r, None);
+        }
+        let (mut f, df) = (f.total(), df.total());
+        f.add((self.offset, self.offset));
+        let n = self.len() + 1;
+        Enclosure {
+            f: f.interval(n),
+            df: df.interval(n),
+            ends: None,
+        }
+    }
+
+    /// h and h' over chunk `c`'s argument ranges, or the tail past the cut-off. Each step is
+    /// one operation over all lanes, which the compiler turns into one vector instruction.
+    #[inline(always)]
+    fn chunk_ranges(&self, c: usize, chunk: &ArgLanes) -> LaneRanges {
+        let base = c * LANES;
+        let lanes = |op: &dyn Fn(usize) -> f64| -> L { std::array::from_fn(op) };
+        // Whole chunks loaded at once: one bounds check, not one a lane, which would split
+        // the lanes' code into blocks that do not vectorise.
+        let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
+        // Past the cut-off, the tail. Those lanes' ranges are computed too (without a
+        // branch) and dropped; they are taken at s = 0, where every shape's values are
+        // normal numbers: at the cut-off they may be 0 and their widenings subnormal, which
+        // costs a microcode assist per operation on many CPUs.
+        let tail: [bool; LANES] = std::array::from_fn(|l| chunk.lo[l] >= self.shape.cutoff(ps[l]));
+        let mut r = self.shape.ranges_lanes(
+            &ps,
+            &lanes(&|l| select(tail[l], 0.0, chunk.lo[l])),
+            &lanes(&|l| select(tail[l], 0.0, chunk.hi[l])),
+        );
+        for l in 0..LANES {
+            let ((t0, t1), (e0, e1)) = self.shape.tail(ps[l]);
+            let tail = tail[l];
+            r.h_lo[l] = select(tail, t0, r.h_lo[l]);
+            r.h_hi[l] = select(tail, t1, r.h_hi[l]);
+            r.dh_lo[l] = select(tail, e0, r.dh_lo[l]);
+            r.dh_hi[l] = select(tail, e1, r.dh_hi[l]);
+        }
+        r
+    }
+
+    /// Adds chunk `c`'s terms w·h and w·h'·s' (from its ranges `r`) to the running sums,
+    /// leaving out term `skip` and the padding.
+    #[inline(always)]
+    fn add_chunk(
+        &self,
+        f: &mut LaneAcc,
+        df: &mut LaneAcc,
+        c: usize,
+        chunk: &ArgLanes,
+        r: &LaneRanges,
+        skip: Option<usize>,
+    ) {
+        let base = c * LANES;
+        let lanes = |op: &dyn Fn(usize) -> f64| -> L { std::array::from_fn(op) };
+        let ws: L = self.weights[base..base + LANES].try_into().unwrap();
+        let (d, nan) = product_lanes(r, chunk);
+        let v = LaneSpan {
+            lo: lanes(&|l| select(ws[l] >= 0.0, ws[l] * r.h_lo[l], ws[l] * r.h_hi[l])),
+            hi: lanes(&|l| select(ws[l] >= 0.0, ws[l] * r.h_hi[l], ws[l] * r.h_lo[l])),
         };
-        tighten(self, ray, t, natural)
+        let mut d = LaneSpan {
+            lo: lanes(&|l| select(ws[l] >= 0.0, ws[l] * d.lo[l], ws[l] * d.hi[l])),
+            hi: lanes(&|l| select(ws[l] >= 0.0, ws[l] * d.hi[l], ws[l] * d.lo[l])),
+        };
+        if nan {
+            // A 0 met an ∞: these again, through the scalar special case.
+            for l in 0..LANES {
+                let dh = (r.dh_lo[l], r.dh_hi[l]);
+                let slope = (chunk.slope_lo[l], chunk.slope_hi[l]);
+                d.set(l, scaled(ws[l], product_range(dh, slope)));
+            }
+        }
+        // The padding lanes of the last chunk, and the term held back, count for nothing.
+        let live = self.n - base;
+        match skip {
+            Some(j) if (base..base + LANES).contains(&j) => {
+                let (mut v, mut d) = (v, d);
+                v.set(j - base, (0.0, 0.0));
+                d.set(j - base, (0.0, 0.0));
+                f.add(&v, live);
+                df.add(&d, live);
+            }
+            _ => {
+                f.add(&v, live);
+                df.add(&d, live);
+            }
+        }
     }
 
     /// The value's enclosures from each term's argument bounds `arg(i)` at N places; each
@@ -609,6 +927,7 @@ impl<const N: usize> RayPoints<N> {
 }
 
 impl<S: TermShape> PointValues for TermSum<S> {
+    #[inline(always)]
     fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N] {
         let points = RayPoints::new(ray, ts);
         self.values_from(|i| self.point_args(i, &points))
@@ -627,6 +946,7 @@ impl<S: TermShape> PointValues for TermSum<S> {
 /// by a constant factor however short the segment; the midpoint's form shrinks with it, and on
 /// a monotone segment the ends' forms together give nearly [F(a), F(b)]. An empty point value
 /// (F undefined there: exactly at a gravity point) leaves the enclosure as it was.
+#[inline(always)]
 pub(super) fn tighten(
     sum: &impl PointValues,
     ray: &Ray,
@@ -673,21 +993,44 @@ pub(super) fn tighten(
     }
 }
 
+/// [`product_corners`] of each lane's h' and slope, and whether any lane met a NaN.
+#[inline(always)]
+fn product_lanes(r: &LaneRanges, a: &ArgLanes) -> (LaneSpan, bool) {
+    let (mut out, mut nan) = (LaneSpan::default(), false);
+    for l in 0..LANES {
+        let (p, bad) = product_corners((r.dh_lo[l], r.dh_hi[l]), (a.slope_lo[l], a.slope_hi[l]));
+        out.set(l, p);
+        nan |= bad;
+    }
+    (out, nan)
+}
+
 /// The range of the product of two ranges, from the four corner products (0 · ∞ = 0: a bound
 /// of ∞ stands for large finite values), widened by one rounding.
-#[inline]
-fn product_range((a, b): Span, (c, d): Span) -> Span {
-    let (p1, p2, p3, p4) = (a * c, a * d, b * c, b * d);
-    if (p1 + p2 + p3 + p4).is_nan() {
-        return product_range_with_infinities((a, b), (c, d));
+#[inline(always)]
+fn product_range(x: Span, y: Span) -> Span {
+    let (p, nan) = product_corners(x, y);
+    if nan {
+        return product_range_with_infinities(x, y);
     }
-    // No NaN among them, so the plain comparisons are exact minima and maxima.
+    p
+}
+
+/// [`product_range`] where no corner product is NaN (0 · ∞), and whether one is; without
+/// branches, so that several vectorise.
+#[inline(always)]
+fn product_corners((a, b): Span, (c, d): Span) -> (Span, bool) {
+    let (p1, p2, p3, p4) = (a * c, a * d, b * c, b * d);
+    // Where no product is NaN, the plain comparisons are exact minima and maxima.
     let min = |x: f64, y: f64| if x < y { x } else { y };
     let max = |x: f64, y: f64| if x > y { x } else { y };
     let lo = min(min(p1, p2), min(p3, p4));
     let hi = max(max(p1, p2), max(p3, p4));
     // One rounding each: 2u relative is twice its bound.
-    (lo - 2.0 * U * lo.abs(), hi + 2.0 * U * hi.abs())
+    (
+        (lo - 2.0 * U * lo.abs(), hi + 2.0 * U * hi.abs()),
+        (p1 + p2 + p3 + p4).is_nan(),
+    )
 }
 
 /// [`product_range`] where a 0 meets an ∞.
@@ -701,7 +1044,7 @@ fn product_range_with_infinities((a, b): Span, (c, d): Span) -> Span {
 }
 
 /// The range w·[lo, hi]; its one rounding is within the sum's widening.
-#[inline]
+#[inline(always)]
 fn scaled(w: f64, (lo, hi): Span) -> Span {
     if w >= 0.0 {
         (w * lo, w * hi)
@@ -711,7 +1054,7 @@ fn scaled(w: f64, (lo, hi): Span) -> Span {
 }
 
 /// The larger finite magnitude of two bounds (infinite bounds carry no rounding error).
-#[inline]
+#[inline(always)]
 fn finite_mag(a: f64, b: f64) -> f64 {
     let m = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
     m(a).max(m(b))
@@ -732,5 +1075,230 @@ impl TermSum<super::InversePower> {
     pub(crate) fn h_range(&self, lo: f64, hi: f64) -> Span {
         let (lo, hi) = self.in_units(0, lo, hi);
         self.shape.value_range((), lo, hi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The vector loops against the scalar code they replace: the same bits wherever the
+    //! scalar code is taken as the reference (argument ranges, shapes' ranges, AVX2 against
+    //! the baseline build), and the same sums up to the order of their additions. Their
+    //! soundness is the conformance suite's (`tests/engine_conformance.rs`), which runs them.
+
+    use super::*;
+    use crate::engine::simd;
+    use crate::engine::{BlinnTerm, InversePower, Linear, WyvillTerm};
+    use crate::rng::SplitMix64;
+
+    /// Terms around the origin at scale `scale`, unit `unit`.
+    fn terms<P: Copy>(rng: &mut SplitMix64, n: usize, scale: f64, param: P) -> Vec<Term<P>> {
+        (0..n)
+            .map(|i| Term {
+                centre: DVec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                ) * scale,
+                weight: if i % 5 == 3 { -0.4 } else { 1.0 },
+                unit: scale * rng.range(0.2, 0.8),
+                param,
+            })
+            .collect()
+    }
+
+    /// A ray from a camera at distance `far` · scale and a segment of it through the terms
+    /// (or, now and then, before or beyond them, so that the vertex falls outside).
+    fn segment(rng: &mut SplitMix64, scale: f64, far: f64) -> (Ray, Interval) {
+        let eye = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), far) * scale;
+        let target = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 0.0) * scale;
+        let ray = Ray::new(eye, (target - eye).normalize() * rng.range(0.5, 2.0));
+        let centre = (target - eye).length() / ray.dir.length() * rng.range(0.5, 1.5);
+        let half = scale * 10f64.powf(rng.range(-6.0, 0.3)) / ray.dir.length();
+        (ray, Interval::new(centre - half, centre + half).unwrap())
+    }
+
+    /// The same number (a NaN's sign and payload, and a zero's sign, do not count).
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a == 0.0 && b == 0.0) || (a.is_nan() && b.is_nan())
+    }
+
+    fn args_match<S: TermShape>(sum: &TermSum<S>, seg: &Segment, what: &str) {
+        let mut lanes = Vec::new();
+        sum.segment_args(seg, &mut lanes);
+        for i in 0..sum.len() {
+            let (v, s) = (lanes[i / LANES].arg(i % LANES), sum.segment_arg(i, seg));
+            assert!(
+                same(v.lo, s.lo)
+                    && same(v.hi, s.hi)
+                    && same(v.slope.0, s.slope.0)
+                    && same(v.slope.1, s.slope.1),
+                "{what}, term {i}: lanes {v:?}, scalar {s:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn argument_ranges_in_lanes_are_the_scalar_bits() {
+        let mut rng = SplitMix64::new(10);
+        for case in 0..3000 {
+            let scale = 10f64.powf(rng.range(-3.0, 7.0));
+            let far = [1.5, 4.0, 1e3, 1e7][case % 4];
+            let n = 1 + case % 11;
+            let (ray, t) = segment(&mut rng, scale, far);
+            let mut seg = Segment::new(&ray, t);
+            if case % 3 == 0 {
+                seg.radius = scale * rng.range(0.0, 0.3);
+            }
+            let linear = TermSum::new(Linear, 0.0, terms(&mut rng, n, scale, ()));
+            args_match(&linear, &seg, "distance");
+            let soft = TermSum::new(WyvillTerm, 0.5, terms(&mut rng, n, scale, ()));
+            args_match(&soft, &seg, "squared distance");
+        }
+    }
+
+    /// Every shape's lane ranges against its ranges lane by lane, at arguments where the
+    /// branches they replace decide: 0, s = 1, the extrema, the cut-off, ∞.
+    #[test]
+    fn lane_ranges_are_the_scalar_bits() {
+        fn check<S: TermShape>(shape: &S, p: S::Param, args: &[f64]) {
+            for (c, lo4) in args.chunks_exact(LANES).enumerate() {
+                for hi_shift in 0..args.len() / LANES {
+                    let lo: L = lo4.try_into().unwrap();
+                    let hi: L = std::array::from_fn(|l| {
+                        let h = args[(c * LANES + l + hi_shift * 7) % args.len()];
+                        if h >= lo[l] { h } else { lo[l] }
+                    });
+                    let lanes = shape.ranges_lanes(&[p; LANES], &lo, &hi);
+                    for l in 0..LANES {
+                        let ((a, b), (d, e)) = shape.ranges(p, lo[l], hi[l]);
+                        let got = (lanes.h_lo[l], lanes.h_hi[l], lanes.dh_lo[l], lanes.dh_hi[l]);
+                        assert!(
+                            same(got.0, a) && same(got.1, b) && same(got.2, d) && same(got.3, e),
+                            "{shape:?} over [{}, {}]: lanes {got:?}, scalar {:?}",
+                            lo[l],
+                            hi[l],
+                            ((a, b), (d, e))
+                        );
+                    }
+                }
+            }
+        }
+        let mut args = vec![
+            0.0,
+            1.0,
+            1.0f64.next_up(),
+            1.0f64.next_down(),
+            1e-300,
+            1e300,
+        ];
+        args.push(f64::INFINITY);
+        for k in [1.0f64, 2.0, 3.0, 4.0, 5.0] {
+            args.extend([k / (k - 1.0), (k + 1.0) / (k - 1.0)].map(|x| x.min(1e10)));
+        }
+        let mut rng = SplitMix64::new(4);
+        while args.len() % LANES != 0 || args.len() < 64 {
+            args.push(10f64.powf(rng.range(-3.0, 2.0)));
+        }
+        for k in [0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 2.5] {
+            check(&InversePower::new(k), (), &args);
+        }
+        check(&Linear, (), &args);
+        check(&WyvillTerm, (), &args);
+        check(&BlinnTerm, -2.3, &args);
+    }
+
+    /// The AVX2 build of an enclosure (where the CPU has it) against the baseline build:
+    /// the same bits, so that images do not depend on the machine.
+    #[test]
+    fn the_vector_build_computes_the_baseline_bits() {
+        fn check<S: TermShape>(sum: &TermSum<S>, ray: &Ray, t: Interval) {
+            let wide = simd::widest(
+                #[inline(always)]
+                || sum.enclose(ray, t),
+            );
+            let base = sum.enclose(ray, t);
+            let bits = |e: &Enclosure| {
+                let ends = e.ends.map(|(a, b)| [a.lo(), a.hi(), b.lo(), b.hi()]);
+                ([e.f.lo(), e.f.hi(), e.df.lo(), e.df.hi()], ends)
+            };
+            assert_eq!(
+                format!("{:?}", bits(&wide)),
+                format!("{:?}", bits(&base)),
+                "{ray:?} over {t}"
+            );
+        }
+        let mut rng = SplitMix64::new(5);
+        for case in 0..500 {
+            let scale = 10f64.powf(rng.range(-2.0, 4.0));
+            let n = 1 + case % 70;
+            let (ray, t) = segment(&mut rng, scale, [1.5, 5.0, 1e4][case % 3]);
+            check(
+                &TermSum::new(InversePower::new(3.0), 0.0, terms(&mut rng, n, scale, ())),
+                &ray,
+                t,
+            );
+            check(
+                &TermSum::new(Linear, 0.0, terms(&mut rng, n, scale, ())),
+                &ray,
+                t,
+            );
+            check(
+                &TermSum::new(WyvillTerm, 0.5, terms(&mut rng, n, scale, ())),
+                &ray,
+                t,
+            );
+            let atoms = terms(&mut rng, n, scale, -2.3)
+                .into_iter()
+                .map(|a| Term { weight: -1.0, ..a });
+            check(&TermSum::new(BlinnTerm, 1.0, atoms), &ray, t);
+        }
+    }
+
+    /// A segment through a gravity point: h' is unbounded there and the slope's range holds
+    /// 0, so a lane meets 0 · ∞ and takes the scalar special case. The sum must be the
+    /// sequential scalar sum's, up to the order of the additions.
+    #[test]
+    fn a_lane_meeting_zero_times_infinity_takes_the_scalar_case() {
+        let points = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(0.3, 0.1, 0.0),
+            DVec3::new(-0.2, 0.4, 0.1),
+            DVec3::new(0.1, -0.3, 0.2),
+            DVec3::new(0.5, 0.5, 0.5),
+        ];
+        let sum = TermSum::new(
+            InversePower::new(3.0),
+            0.0,
+            points.map(|centre| Term {
+                centre,
+                weight: 1.0,
+                unit: 0.35,
+                param: (),
+            }),
+        );
+        let ray = Ray::new(DVec3::new(0.0, 0.0, 2.0), DVec3::new(0.0, 0.0, -1.0));
+        let t = Interval::new(1.9, 2.1).unwrap();
+        let seg = Segment::new(&ray, t);
+        let mut lanes = Vec::new();
+        sum.segment_args(&seg, &mut lanes);
+        let got = sum.natural_lanes(&lanes);
+        let (mut f, mut df) = (Acc::default(), Acc::default());
+        for i in 0..sum.len() {
+            let r = sum.segment_arg(i, &seg);
+            // (`inverse-power` has no cut-off.)
+            let (h, dh) = sum.shape.ranges((), r.lo, r.hi);
+            f.add(scaled(sum.weight(i), h));
+            df.add(scaled(sum.weight(i), product_range(dh, r.slope)));
+        }
+        f.add((0.0, 0.0));
+        let (f, df) = (f.interval(sum.len() + 1), df.interval(sum.len() + 1));
+        for (a, b) in [(got.f, f), (got.df, df)] {
+            assert!(!a.lo().is_nan() && !a.hi().is_nan(), "{a}");
+            let close = |x: f64, y: f64| x == y || (x - y).abs() <= 1e-12 * x.abs().max(y.abs());
+            assert!(
+                close(a.lo(), b.lo()) && close(a.hi(), b.hi()),
+                "{a} against {b}"
+            );
+        }
     }
 }
