@@ -227,6 +227,10 @@ pub fn exp(x: W) -> W {
 ///   δ₁ + δ₂ = w > π. There |sin| ≥ cos(w/2) ≥ cos 1.5 > 0.07, a sign no rounding can flip.
 ///   Likewise for cos, where sin vanishes.
 /// - Otherwise through `gse_interval`'s sin and cos.
+///
+/// Inlined, so that a caller that keeps only sin (a point value, which needs no derivative)
+/// does not compute cos (fig5-bumps at 96²: 325 M → 306 M instructions).
+#[inline(always)]
 pub fn sin_cos(x: W) -> (W, W) {
     const FULL: W = W { lo: -1.0, hi: 1.0 };
     if !(x.lo.abs() <= TRIG_MAX_ARG && x.hi.abs() <= TRIG_MAX_ARG) {
