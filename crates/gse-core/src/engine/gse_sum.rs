@@ -28,10 +28,14 @@
 //! 4u(|ω s| + |θ|) (2π, the quotient, the product and the sum, each one rounding), widened by
 //! 8u of that; the sum as in [`TermSum`](super::TermSum).
 
+// Lane loops index several arrays by the lane, on purpose: each becomes one vector operation.
+#![allow(clippy::needless_range_loop)]
+
 use super::shape::Span;
-use super::shape::widen;
-use super::sum::{Acc, ArgRange, PointValues, RayPoints, Segment, tighten};
+use super::shape::{LANES, Lanes};
+use super::sum::{ArgLanes, EndLanes, LaneAcc, PointValues, RayPoints, Segment, tighten};
 use super::wide::{self, ENTIRE, W, sin_cos};
+use super::wide_lanes::WL;
 use super::{InversePower, Linear, TermShape, TermSum};
 use crate::field::Enclosure;
 use crate::model::{BumpFn, GseModel, ShapeFamily};
@@ -39,21 +43,23 @@ use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
 use std::cell::Cell;
-use std::ops::{Add, Div, Mul, Sub};
+use std::ops::{Add, Mul, Sub};
 
 /// The unit roundoff.
 const U: f64 = f64::EPSILON * 0.5;
 
-/// What the term formulas need of a number: f64 at a point, [`W`] over a region.
-trait Num:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
-{
+/// What the term formulas need of a number: f64 at a point, [`W`] over a region, [`WL`] over
+/// [`LANES`] terms' regions.
+trait Num: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
+    /// An exact per-term constant (a weight): f64, or one per lane.
+    type Factor: Copy;
     fn cst(x: f64) -> Self;
     /// self · c for an exact c.
-    fn scale(self, c: f64) -> Self;
+    fn scale(self, c: Self::Factor) -> Self;
 }
 
 impl Num for f64 {
+    type Factor = f64;
     fn cst(x: f64) -> f64 {
         x
     }
@@ -63,6 +69,7 @@ impl Num for f64 {
 }
 
 impl Num for W {
+    type Factor = f64;
     fn cst(x: f64) -> W {
         W::point(x)
     }
@@ -71,30 +78,134 @@ impl Num for W {
     }
 }
 
-impl Add for W {
-    type Output = W;
-    fn add(self, o: W) -> W {
-        W::add(self, o)
+impl Num for WL {
+    type Factor = Lanes;
+    #[inline(always)]
+    fn cst(x: f64) -> WL {
+        WL::splat(W::point(x))
+    }
+    #[inline(always)]
+    fn scale(self, c: Lanes) -> WL {
+        self.mul_lanes_f(&c)
     }
 }
-impl Sub for W {
-    type Output = W;
-    fn sub(self, o: W) -> W {
-        W::sub(self, o)
+
+/// What the term formulas need of a range, for one term ([`W`]) or a chunk of [`LANES`]
+/// ([`WL`], the same bits lane by lane): the one place the two differ.
+trait Range: Num {
+    /// The range `w` (shared by every term).
+    fn splat(w: W) -> Self;
+    fn add_f(self, c: f64) -> Self;
+    fn mul_f(self, c: f64) -> Self;
+    fn sqr(self) -> Self;
+    fn clamp(self, lo: f64, hi: f64) -> Self;
+    /// [lo − e, hi + e], e = rel·(max(|lo|, |hi|) + abs).
+    fn grow(self, rel: f64, abs: f64) -> Self;
+    fn exp(self) -> Self;
+    fn sin_cos(self) -> (Self, Self);
+    /// The [`InversePower`] shape's ranges of h and h' over self.
+    fn inverse_power(self, shape: &InversePower) -> (Self, Self);
+}
+
+impl Range for W {
+    fn splat(w: W) -> W {
+        w
+    }
+    fn add_f(self, c: f64) -> W {
+        W::add_f(self, c)
+    }
+    fn mul_f(self, c: f64) -> W {
+        W::mul_f(self, c)
+    }
+    fn sqr(self) -> W {
+        W::sqr(self)
+    }
+    fn clamp(self, lo: f64, hi: f64) -> W {
+        W::clamp(self, lo, hi)
+    }
+    fn grow(self, rel: f64, abs: f64) -> W {
+        let e = rel * (self.lo.abs().max(self.hi.abs()) + abs);
+        W::new(self.lo - e, self.hi + e)
+    }
+    fn exp(self) -> W {
+        wide::exp(self)
+    }
+    fn sin_cos(self) -> (W, W) {
+        sin_cos(self)
+    }
+    fn inverse_power(self, shape: &InversePower) -> (W, W) {
+        let (h, dh) = shape.ranges((), self.lo, self.hi);
+        (W::of(h), W::of(dh))
     }
 }
-impl Mul for W {
-    type Output = W;
-    fn mul(self, o: W) -> W {
-        W::mul(self, o)
+
+impl Range for WL {
+    #[inline(always)]
+    fn splat(w: W) -> WL {
+        WL::splat(w)
+    }
+    #[inline(always)]
+    fn add_f(self, c: f64) -> WL {
+        WL::add_f(self, c)
+    }
+    #[inline(always)]
+    fn mul_f(self, c: f64) -> WL {
+        WL::mul_f(self, c)
+    }
+    #[inline(always)]
+    fn sqr(self) -> WL {
+        WL::sqr(self)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f64, hi: f64) -> WL {
+        WL::clamp(self, lo, hi)
+    }
+    #[inline(always)]
+    fn grow(self, rel: f64, abs: f64) -> WL {
+        WL::grow(self, rel, abs)
+    }
+    #[inline(always)]
+    fn exp(self) -> WL {
+        WL::exp(self)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (WL, WL) {
+        WL::sin_cos(self)
+    }
+    #[inline(always)]
+    fn inverse_power(self, shape: &InversePower) -> (WL, WL) {
+        let r = shape.ranges_lanes(&[(); LANES], &self.lo, &self.hi);
+        (WL::new(r.h_lo, r.h_hi), WL::new(r.dh_lo, r.dh_hi))
     }
 }
-impl Div for W {
-    type Output = W;
-    fn div(self, o: W) -> W {
-        W::div(self, o)
-    }
+
+macro_rules! range_ops {
+    ($t:ty) => {
+        impl Add for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn add(self, o: $t) -> $t {
+                <$t>::add(self, o)
+            }
+        }
+        impl Sub for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn sub(self, o: $t) -> $t {
+                <$t>::sub(self, o)
+            }
+        }
+        impl Mul for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn mul(self, o: $t) -> $t {
+                <$t>::mul(self, o)
+            }
+        }
+    };
 }
+range_ops!(W);
+range_ops!(WL);
 
 /// The shape part of a term.
 #[derive(Clone, Debug, PartialEq)]
@@ -198,20 +309,20 @@ impl GseSum {
 
     /// f and f' over r ∈ [lo, hi] ⊆ [0, 1]: f decreasing, so [f(hi), f(lo)] exactly.
     #[inline(always)]
-    fn f_range(&self, r: W) -> (W, W) {
+    fn f_range<R: Range>(&self, r: R) -> (R, R) {
         match self.part {
             Part::Exponential(a) => {
-                let f = wide::exp(r.mul_f(a));
+                let f = r.mul_f(a).exp();
                 (f, f.mul_f(a))
             }
             Part::Gaussian(sigma) => {
-                let q = r.mul_f(1.0 / sigma);
-                // r / σ with 1/σ rounded: one more ulp each way.
-                let q = W::new(widen(q.lo, false), widen(q.hi, true));
-                let f = wide::exp(W::point(0.0) - q.sqr());
-                (f, q.mul_f(-2.0 / sigma).mul(f))
+                // r / σ with 1/σ rounded: one more ulp each way (a sum with 0 is exact, so
+                // adding 0 is `rounded`'s one-ulp move alone).
+                let q = r.mul_f(1.0 / sigma).add_f(0.0);
+                let f = (R::cst(0.0) - q.sqr()).exp();
+                (f, q.mul_f(-2.0 / sigma) * f)
             }
-            _ => (W::point(1.0), W::point(0.0)),
+            _ => (R::cst(1.0), R::cst(0.0)),
         }
     }
 
@@ -223,10 +334,9 @@ impl GseSum {
 
     /// g, g' over a range of s.
     #[inline(always)]
-    fn g_range(r: Ripple, s: W) -> (W, W) {
+    fn g_range<R: Range>(r: Ripple, s: R) -> (R, R) {
         let p = s.mul_f(r.omega).add_f(r.theta);
-        let e = 8.0 * U * (p.lo.abs().max(p.hi.abs()) + r.theta.abs());
-        let (sin, cos) = sin_cos(W::new(p.lo - e, p.hi + e));
+        let (sin, cos) = p.grow(8.0 * U, r.theta.abs()).sin_cos();
         (sin.mul_f(r.a), cos.mul_f(r.a).mul_f(r.omega))
     }
 
@@ -234,7 +344,7 @@ impl GseSum {
     /// factor c(δ), c'(δ) is `None` where it is 1 (the ratio families), which saves its products.
     #[inline(always)]
     fn partials<N: Num>(
-        phi: f64,
+        phi: N::Factor,
         s: N,
         p: Partials<N>,
         c: Option<(N, N)>,
@@ -305,20 +415,21 @@ impl GseSum {
 
     /// The same over ranges (quotients by δ as products with the shared 1/δ).
     #[inline(always)]
-    fn part_range(&self, s: W, sh: &Shared) -> Partials<W> {
+    fn part_range<R: Range>(&self, s: R, sh: &Shared) -> Partials<R> {
         match &self.part {
             Part::InversePower(shape, _) => {
-                let (h, dh) = shape.ranges((), s.lo, s.hi);
-                (W::of(h), W::of(dh), W::point(0.0))
+                let (h, dh) = s.inverse_power(shape);
+                (h, dh, R::cst(0.0))
             }
             _ => {
-                let r = s.mul(sh.inv).clamp(0.0, 1.0);
+                let (inv, inv_sq) = (R::splat(sh.inv), R::splat(sh.inv_sq));
+                let r = (s * inv).clamp(0.0, 1.0);
                 let (f, df) = self.f_range(r);
                 let sm1 = s.add_f(-1.0);
-                let dfs = df.mul(sm1);
-                let ps = dfs.mul(sh.inv).add(f);
-                let pd = W::point(0.0).sub(dfs.mul(s).mul(sh.inv_sq));
-                (f.mul(sm1), ps, pd)
+                let dfs = df * sm1;
+                let ps = dfs * inv + f;
+                let pd = R::cst(0.0) - dfs * s * inv_sq;
+                (f * sm1, ps, pd)
             }
         }
     }
@@ -329,47 +440,61 @@ impl GseSum {
     #[inline(always)]
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         thread_local! {
-            static ARGS: Cell<Vec<ArgRange>> = const { Cell::new(Vec::new()) };
+            static ARGS: Cell<(Vec<ArgLanes>, Vec<EndLanes>)> =
+                const { Cell::new((Vec::new(), Vec::new())) };
         }
         let seg = Segment::new(ray, t);
-        let n = self.points.len();
         // Taken out and put back, so that the loops inline into vector code (`super::simd`).
-        let mut args = ARGS.take();
-        let natural = {
-            let args = &mut args;
-            args.clear();
-            args.extend((0..n).map(|i| self.points.segment_arg(i, &seg)));
-            let (delta, ddelta) = max_distance(args);
-            let sh = self.shared(delta);
-            // S' = Σ T_s,i s_i' + (Σ T_δ,i) δ': the δ-partials are summed before their one
-            // product with δ' (each is exact for every t, so the regrouping is too, and it
-            // does not multiply each term's range by δ''s separately).
-            let (mut f, mut df, mut dd) = (Acc::default(), Acc::default(), Acc::default());
-            for (i, r) in args.iter().enumerate() {
-                let s = W::new(r.lo, r.hi);
-                let (v, ts, td) = self.term_range(self.points.weight(i), s, &sh);
-                f.add(v.span());
-                df.add(ts.mul(W::of(r.slope)).span());
-                dd.add(td.span());
-            }
-            let dd = dd.interval(n);
-            df.add(W::new(dd.lo(), dd.hi()).mul(ddelta).span());
-            Enclosure {
-                f: f.interval(n),
-                df: df.interval(n + 1),
-                ends: None,
-            }
-        };
-        ARGS.set(args);
+        let (mut args, mut ends) = ARGS.take();
+        self.points.segment_args_ends(&seg, &mut args, &mut ends);
+        let natural = self.natural(&args, &ends);
+        ARGS.set((args, ends));
         tighten(self, ray, t, natural)
+    }
+
+    /// The natural enclosure from every term's argument range, [`LANES`] terms at a time into
+    /// as many running sums (their order is free: the rounding bound holds for any order).
+    ///
+    /// S' = Σ T_s,i s_i' + (Σ T_δ,i) δ': the δ-partials are summed before their one product
+    /// with δ' (each is exact for every t, so the regrouping is too, and it does not multiply
+    /// each term's range by δ''s separately).
+    #[inline(always)]
+    fn natural(&self, args: &[ArgLanes], ends: &[EndLanes]) -> Enclosure {
+        let n = self.points.len();
+        let (delta, ddelta) = max_distance(args, ends);
+        let sh = self.shared(delta);
+        let (mut f, mut df, mut dd) = (LaneAcc::default(), LaneAcc::default(), LaneAcc::default());
+        for (c, a) in args.iter().enumerate() {
+            let s = WL::new(a.lo, a.hi);
+            let (v, ts, td) = self.term_range(self.points.weight_lanes(c), s, &sh);
+            let ds = ts * WL::new(a.slope_lo, a.slope_hi);
+            // The padding lanes of the last chunk count for nothing.
+            let live = n - c * LANES;
+            f.add_lanes(&v.lo, &v.hi, live);
+            df.add_lanes(&ds.lo, &ds.hi, live);
+            dd.add_lanes(&td.lo, &td.hi, live);
+        }
+        let (f, mut df, dd) = (f.total(), df.total(), dd.total().interval(n));
+        df.add(W::new(dd.lo(), dd.hi()).mul(ddelta).span());
+        Enclosure {
+            f: f.interval(n),
+            df: df.interval(n + 1),
+            ends: None,
+        }
     }
 
     /// A term's T, T_s, T_δ over s × δ, what the terms share over δ given.
     #[inline(always)]
-    fn term_range(&self, phi: f64, s: W, sh: &Shared) -> Partials<W> {
+    fn term_range<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> Partials<R> {
         let p = self.part_range(s, sh);
         let g = self.ripple.map(|rp| Self::g_range(rp, s));
-        Self::partials(phi, s, p, sh.c, g)
+        Self::partials(
+            phi,
+            s,
+            p,
+            sh.c.map(|(c, dc)| (R::splat(c), R::splat(dc))),
+            g,
+        )
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.
@@ -423,40 +548,44 @@ impl GseSum {
 }
 
 impl PointValues for GseSum {
+    /// Every term's argument bounds at the N points first (padding included), then per point
+    /// d_max and the terms' values [`LANES`] at a time.
     #[inline(always)]
     fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N] {
         thread_local! {
             static ARGS: Cell<Vec<Span>> = const { Cell::new(Vec::new()) };
         }
         let n = self.points.len();
+        let chunks = n.div_ceil(LANES);
         let points = RayPoints::new(ray, ts);
         let mut args = ARGS.take();
-        let out = {
-            let args = &mut args;
-            // Point j's arguments are args[i * N + j].
-            args.clear();
-            for i in 0..n {
-                args.extend(self.points.point_args(i, &points));
+        // Point j's arguments are args[i * N + j].
+        args.clear();
+        for i in 0..chunks * LANES {
+            for a in self.points.point_args(i, &points) {
+                args.push(a);
             }
-            let mut out = [Interval::EMPTY; N];
-            for (j, out) in out.iter_mut().enumerate() {
-                let at = || args.iter().skip(j).step_by(N);
-                let greatest =
-                    |f: fn(&Span) -> f64| at().fold(f64::NEG_INFINITY, |m, a| m.max(f(a)));
-                let delta = W::new(greatest(|a| a.0), greatest(|a| a.1));
-                let sh = self.shared(delta);
-                let mut f = Acc::default();
-                for (i, &s) in at().enumerate() {
-                    f.add(
-                        self.term_range(self.points.weight(i), W::of(s), &sh)
-                            .0
-                            .span(),
-                    );
-                }
-                *out = f.interval(n);
+        }
+        let out = std::array::from_fn(|j| {
+            let at = |i: usize| args[i * N + j];
+            // The padding repeats the last term, which changes no maximum.
+            let greatest = |f: fn(Span) -> f64| {
+                (0..chunks * LANES).fold(f64::NEG_INFINITY, |m, i| m.max(f(at(i))))
+            };
+            let delta = W::new(greatest(|a| a.0), greatest(|a| a.1));
+            let sh = self.shared(delta);
+            let mut f = LaneAcc::default();
+            for c in 0..chunks {
+                let arg = |l: usize| at(c * LANES + l);
+                let s = WL::new(
+                    std::array::from_fn(|l| arg(l).0),
+                    std::array::from_fn(|l| arg(l).1),
+                );
+                let v = self.term_range(self.points.weight_lanes(c), s, &sh).0;
+                f.add_lanes(&v.lo, &v.hi, n - c * LANES);
             }
-            out
-        };
+            f.total().interval(n)
+        });
         ARGS.set(args);
         out
     }
@@ -475,25 +604,162 @@ fn powi(x: W, k: i32) -> W {
     acc
 }
 
-/// δ = max_i s_i over the segment and its slope range (see the module docs).
-fn max_distance(args: &[ArgRange]) -> (W, W) {
-    let greatest =
-        |f: fn(&ArgRange) -> f64| args.iter().fold(f64::NEG_INFINITY, |m, a| m.max(f(a)));
-    let (lo_start, lo_end) = (greatest(|a| a.ends.0.0), greatest(|a| a.ends.1.0));
-    let (mut slope_lo, mut slope_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for a in args {
-        if a.ends.0.1 >= lo_start {
-            slope_lo = slope_lo.min(a.slope.0);
+/// δ = max_i s_i over the segment and its slope range (see the module docs), over every lane
+/// (the padding lanes repeat the last term, which changes no maximum or minimum).
+#[inline(always)]
+fn max_distance(args: &[ArgLanes], ends: &[EndLanes]) -> (W, W) {
+    let max = |x: f64, y: f64| if x > y { x } else { y };
+    let min = |x: f64, y: f64| if x < y { x } else { y };
+    let greatest = |f: &dyn Fn(&ArgLanes, &EndLanes) -> Lanes| {
+        let mut m = [f64::NEG_INFINITY; LANES];
+        for (a, e) in args.iter().zip(ends) {
+            let x = f(a, e);
+            for l in 0..LANES {
+                m[l] = max(m[l], x[l]);
+            }
         }
-        if a.ends.1.1 >= lo_end {
-            slope_hi = slope_hi.max(a.slope.1);
+        m.into_iter().fold(f64::NEG_INFINITY, max)
+    };
+    let lo_start = greatest(&|_, e| e.start_lo);
+    let lo_end = greatest(&|_, e| e.end_lo);
+    let (mut slope_lo, mut slope_hi) = ([f64::INFINITY; LANES], [f64::NEG_INFINITY; LANES]);
+    for (a, e) in args.iter().zip(ends) {
+        for l in 0..LANES {
+            let (lo, hi) = (
+                min(slope_lo[l], a.slope_lo[l]),
+                max(slope_hi[l], a.slope_hi[l]),
+            );
+            slope_lo[l] = if e.start_hi[l] >= lo_start {
+                lo
+            } else {
+                slope_lo[l]
+            };
+            slope_hi[l] = if e.end_hi[l] >= lo_end {
+                hi
+            } else {
+                slope_hi[l]
+            };
         }
     }
-    let value = W::new(greatest(|a| a.lo), greatest(|a| a.hi));
+    let (slope_lo, slope_hi) = (
+        slope_lo.into_iter().fold(f64::INFINITY, min),
+        slope_hi.into_iter().fold(f64::NEG_INFINITY, max),
+    );
+    let value = W::new(greatest(&|a, _| a.lo), greatest(&|a, _| a.hi));
     let slope = if slope_lo <= slope_hi {
         W::new(slope_lo, slope_hi)
     } else {
         ENTIRE
     };
     (value, slope)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{GravityPoint, Ripple as RippleBump, ShapeFn};
+    use crate::rng::SplitMix64;
+
+    /// A model of `n` points spread over `scale`, one in five weights negative, of each
+    /// family the sum handles, with and without a ripple.
+    fn models(rng: &mut SplitMix64, n: usize, scale: f64) -> Vec<GseModel> {
+        let points: Vec<_> = (0..n)
+            .map(|i| {
+                let p = DVec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                );
+                let w = if i % 5 == 2 {
+                    -0.4
+                } else {
+                    rng.range(0.3, 1.0)
+                };
+                GravityPoint::new(p * scale, w).unwrap()
+            })
+            .collect();
+        let ripple =
+            BumpFn::Ripple(RippleBump::new(0.2, 0.3 * scale, rng.range(0.0, 6.0)).unwrap());
+        let mut out = Vec::new();
+        for family in [
+            ShapeFamily::Exponential,
+            ShapeFamily::Gaussian,
+            ShapeFamily::Constant,
+            ShapeFamily::InversePower,
+        ] {
+            for bump in [BumpFn::None, ripple.clone()] {
+                let shape = ShapeFn::default_for(family);
+                out.push(GseModel::new(points.clone(), 0.35 * scale, shape, bump).unwrap());
+            }
+        }
+        out
+    }
+
+    fn same(a: W, b: W) -> bool {
+        let eq = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x == 0.0 && y == 0.0);
+        eq(a.lo, b.lo) && eq(a.hi, b.hi)
+    }
+
+    /// The lanes' T, T_s, T_δ are the one-term code's bits, lane by lane, over argument
+    /// ranges from points to wide, through 0 and out to ∞, for every part and the ripple.
+    #[test]
+    fn lane_term_ranges_are_the_one_term_bits() {
+        let mut rng = SplitMix64::new(41);
+        for case in 0..400 {
+            for m in models(&mut rng, 3, 1.0) {
+                let Some(sum) = GseSum::of(&m) else { continue };
+                let d_lo = rng.range(0.5, 8.0);
+                let delta = W::new(d_lo, d_lo * rng.range(1.0, 1.3));
+                let sh = sum.shared(delta);
+                let mut arg = || {
+                    let lo = [0.0, rng.range(0.0, 1.0), rng.range(0.0, 10.0)][case % 3];
+                    let hi = match case % 7 {
+                        0 => lo,
+                        1 => f64::INFINITY,
+                        _ => lo + rng.range(0.0, 2.0),
+                    };
+                    W::new(lo, hi)
+                };
+                let s: [W; LANES] = std::array::from_fn(|_| arg());
+                let phi: Lanes = std::array::from_fn(|_| rng.range(-1.0, 2.0));
+                let lanes = WL::new(s.map(|w| w.lo), s.map(|w| w.hi));
+                let (v, ts, td) = sum.term_range(phi, lanes, &sh);
+                for l in 0..LANES {
+                    let (v1, ts1, td1) = sum.term_range(phi[l], s[l], &sh);
+                    assert!(
+                        same(v.lane(l), v1) && same(ts.lane(l), ts1) && same(td.lane(l), td1),
+                        "{m:?} lane {l} over {:?}: {:?} ≠ {:?}",
+                        s[l],
+                        (v.lane(l), ts.lane(l), td.lane(l)),
+                        (v1, ts1, td1)
+                    );
+                }
+            }
+        }
+    }
+
+    /// The AVX2 build of the enclosure (where the CPU has it) computes the baseline build's
+    /// bits, so that images do not depend on the machine.
+    #[test]
+    fn the_vector_build_computes_the_baseline_bits() {
+        let mut rng = SplitMix64::new(42);
+        for case in 0..150 {
+            let scale = 10f64.powf(rng.range(-2.0, 3.0));
+            let n = 1 + case % 23;
+            for m in models(&mut rng, n, scale) {
+                let Some(sum) = GseSum::of(&m) else { continue };
+                let eye = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 4.0) * scale;
+                let ray = Ray::new(eye, (-eye).normalize());
+                let c = eye.length() * rng.range(0.6, 1.4);
+                let half = scale * 10f64.powf(rng.range(-5.0, 0.0));
+                let t = Interval::new(c - half, c + half).unwrap();
+                let wide = super::super::simd::widest(
+                    #[inline(always)]
+                    || sum.enclose(&ray, t),
+                );
+                let base = sum.enclose(&ray, t);
+                assert_eq!(format!("{wide:?}"), format!("{base:?}"), "{m:?}");
+            }
+        }
+    }
 }

@@ -29,6 +29,7 @@
 //! [`RootFn::reference`] is the independent second opinion: F itself in the generic
 //! `Dual<Interval>` enclosure, sharing no code with the engine.
 
+pub mod exp;
 mod gse_sum;
 pub mod shape;
 pub mod shapes;
@@ -36,6 +37,7 @@ mod simd;
 mod slab;
 mod sum;
 mod wide;
+mod wide_lanes;
 
 pub use gse_sum::GseSum;
 pub use shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape};

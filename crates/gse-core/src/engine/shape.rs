@@ -128,42 +128,50 @@ pub trait TermShape: Clone + Debug + PartialEq + Send + Sync {
 /// The exact z and its rounding y satisfy |y − z| ≤ u|y|/(1 − u) while normal and ≤ η/2 once
 /// subnormal (u = 2⁻⁵³, η = 2⁻¹⁰⁷⁴). With e = fl(3u|y|) + η, fl(y − e) ≤ y − e + u|y − e|
 /// ≤ y − 3u|y|(1 − u) − η + u|y|(1 + 3u) + uη < y − u|y|/(1 − u) − η/2 ≤ z, and likewise
-/// upward. (An ulp step by `next_down` would do too, at several times the instructions.) An
-/// overflowed bound is brought back to the largest finite number on the safe side, so that
-/// [+∞, +∞] never stands for a huge finite value.
+/// upward. (An ulp step by `next_down` would do too, at several times the instructions.)
 ///
-/// Written as selects, so that it vectorises: x + e is x for x = +∞ (e = ∞) and NaN for
-/// x = −∞, which is the case replaced.
+/// An overflowed bound on the safe side's opposite (+∞ moved down, −∞ moved up) is first
+/// brought back to the largest finite number, then moved as any other, so that [+∞, +∞] never
+/// stands for a huge finite value: the exact value behind a rounded +∞ exceeds f64::MAX. A
+/// bound already on its safe side (+∞ up, −∞ down) stays infinite, and NaN stays NaN.
+///
+/// Branch-free: the only selects are against constants, which the compiler keeps as selects
+/// (a select between x + e and a constant it turns into a branch around the sum, which stops
+/// lanes of it from vectorising).
 #[inline(always)]
 pub fn widen(x: f64, up: bool) -> f64 {
+    let x = finite_side(x, up);
     let e = x.abs() * (3.0 * U) + ETA;
-    if up {
-        if x == f64::NEG_INFINITY {
-            -f64::MAX
-        } else {
-            x + e
-        }
-    } else if x == f64::INFINITY {
-        f64::MAX
-    } else {
-        x - e
-    }
+    if up { x + e } else { x - e }
 }
 
-/// `x` widened by a relative error `rel` and an absolute one `abs` (both ≥ 0), down or up.
+/// `x` widened by a relative error `rel` and an absolute one `abs` (both ≥ 0, rel ≤ 1), down
+/// or up.
 ///
 /// The widening's own roundings: with e = rel·|x| + abs exact, the computed
 /// ẽ = fl((fl(rel·|x|) + abs)·(1 + 8u) + 4u·|x| + η) is at least e(1 + 8u)(1 − 3u) + 4u|x|(1 − 2u),
 /// and fl(x − ẽ) ≤ x − ẽ + u(|x| + ẽ). That is ≤ x − e once 8u·e ≥ 3u·e + u·ẽ + (tiny) and
 /// 4u|x| ≥ u|x| (plus tiny): both hold with room to spare; η covers an underflowed product.
-/// An infinite bound is brought back as in [`widen`].
+/// Infinite bounds are treated as in [`widen`], branch-free likewise.
 #[inline(always)]
 pub fn widen_by(x: f64, rel: f64, abs: f64, up: bool) -> f64 {
+    let x = finite_side(x, up);
     let a = x.abs();
     let e = (rel * a + abs) * (1.0 + 8.0 * U) + 4.0 * U * a + ETA;
-    // Both sides computed and one chosen, without a branch, so that lanes vectorise.
-    let y = if up { x + e } else { x - e };
-    if x.is_finite() { y } else { widen(x, up) }
+    if up { x + e } else { x - e }
+}
+
+/// +∞ as f64::MAX when moving down, −∞ as −f64::MAX when moving up; anything else (NaN too)
+/// as it is.
+#[inline(always)]
+fn finite_side(x: f64, up: bool) -> f64 {
+    if up {
+        if x < -f64::MAX { -f64::MAX } else { x }
+    } else if x > f64::MAX {
+        f64::MAX
+    } else {
+        x
+    }
 }
 
 /// The unit roundoff, 2⁻⁵³.
@@ -175,17 +183,20 @@ const ETA: f64 = f64::from_bits(1);
 mod tests {
     use super::*;
 
-    /// The select-only widenings keep the special values of the branches they replaced: an
-    /// overflowed bound comes back as the largest finite number on the safe side only.
+    /// The branch-free widenings' special values: an overflowed bound on the unsafe side
+    /// comes back finite (just below the largest finite number), one on the safe side stays
+    /// infinite, and every finite bound moves strictly outward.
     #[test]
     fn widenings_keep_their_special_values() {
         let (inf, max) = (f64::INFINITY, f64::MAX);
         for w in [|x, up| widen(x, up), |x, up| widen_by(x, 8.0 * U, ETA, up)]
             as [fn(f64, bool) -> f64; 2]
         {
-            assert_eq!(w(inf, false), max);
+            // +∞ down and −∞ up: finite, within a few ulps of the largest finite number.
+            let near_max = |y: f64| y.is_finite() && y > max * (1.0 - 16.0 * U);
+            assert!(near_max(w(inf, false)) && w(inf, false) < max);
             assert_eq!(w(inf, true), inf);
-            assert_eq!(w(-inf, true), -max);
+            assert!(near_max(-w(-inf, true)) && w(-inf, true) > -max);
             assert_eq!(w(-inf, false), -inf);
             assert!(w(f64::NAN, true).is_nan() && w(f64::NAN, false).is_nan());
             for x in [0.0, 1.0, -1.0, 1e-310, 1e300, -max] {

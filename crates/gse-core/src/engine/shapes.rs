@@ -342,34 +342,33 @@ impl TermShape for Linear {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlinnTerm;
 
-/// ε(x) of the module docs, relative.
+/// ε(x) of the module docs for −expm1, relative.
 #[inline]
-fn exp_err(x: f64) -> f64 {
+fn expm1_err(x: f64) -> f64 {
     (4.0 * (1.0 + x.abs()) + 2.0 * f64::from(LIBM_ULPS) + 4.0) * U
 }
 
-/// The absolute part of the exp and expm1 bounds.
-const EXP_ABS: f64 = (LIBM_ULPS as f64 + 2.0) * ETA;
+/// The absolute part of the expm1 bounds.
+const EXPM1_ABS: f64 = (LIBM_ULPS as f64 + 2.0) * ETA;
 
-/// Bounds on e^{x*} for the exact x* that x = fl(B · fl(s − 1)) was rounded from.
-#[inline]
+/// The relative error of x = fl(B · fl(s − 1)), two roundings (see the module docs).
+const EXPONENT_ERR: f64 = 2.0 * U * (1.0 + 4.0 * U);
+
+/// Bounds on e^{x*} for the exact x* that x = fl(B · fl(s − 1)) was rounded from, by the
+/// engine's own exp (proven, and vectorised with the lanes).
+#[inline(always)]
 fn exp_bounds(x: f64) -> Span {
-    let e = x.exp();
-    let rel = exp_err(x);
-    (
-        widen_by(e, rel, EXP_ABS, false).max(0.0),
-        widen_by(e, rel, EXP_ABS, true),
-    )
+    super::exp::exp_bounds(x, EXPONENT_ERR)
 }
 
 /// Bounds on −expm1(x*) likewise.
 #[inline]
 fn deficit_bounds(x: f64) -> Span {
     let c = -x.exp_m1();
-    let rel = exp_err(x);
+    let rel = expm1_err(x);
     (
-        widen_by(c, rel, EXP_ABS, false),
-        widen_by(c, rel, EXP_ABS, true),
+        widen_by(c, rel, EXPM1_ABS, false),
+        widen_by(c, rel, EXPM1_ABS, true),
     )
 }
 

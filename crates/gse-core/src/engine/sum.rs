@@ -82,10 +82,10 @@ const ETA: f64 = f64::from_bits(1);
 /// that a vector loop loads each with one instruction.
 #[derive(Clone, Copy, Default)]
 pub(super) struct ArgLanes {
-    lo: L,
-    hi: L,
-    slope_lo: L,
-    slope_hi: L,
+    pub(super) lo: L,
+    pub(super) hi: L,
+    pub(super) slope_lo: L,
+    pub(super) slope_hi: L,
     finite: bool,
 }
 
@@ -100,6 +100,16 @@ impl ArgLanes {
             ends: ((0.0, 0.0), (0.0, 0.0)),
         }
     }
+}
+
+/// [`LANES`] terms' argument bounds at the segment's two ends (what d_max's slope needs, in
+/// [`GseSum`](super::GseSum)).
+#[derive(Clone, Copy, Default)]
+pub(super) struct EndLanes {
+    pub(super) start_lo: L,
+    pub(super) start_hi: L,
+    pub(super) end_lo: L,
+    pub(super) end_hi: L,
 }
 
 /// `if c { x } else { y }`, written so that it compiles to a blend.
@@ -249,7 +259,7 @@ impl LaneSpan {
 
 /// [`LANES`] running sums ([`Acc`]), one array per field.
 #[derive(Default)]
-struct LaneAcc {
+pub(super) struct LaneAcc {
     lo: L,
     hi: L,
     mag: L,
@@ -259,17 +269,23 @@ impl LaneAcc {
     /// Adds the first `live` lanes of `x`.
     #[inline(always)]
     fn add(&mut self, x: &LaneSpan, live: usize) {
+        self.add_lanes(&x.lo, &x.hi, live);
+    }
+
+    /// Adds the first `live` lanes of the ranges [lo, hi].
+    #[inline(always)]
+    pub(super) fn add_lanes(&mut self, lo: &L, hi: &L, live: usize) {
         if live >= LANES {
             for l in 0..LANES {
-                self.lo[l] += x.lo[l];
-                self.hi[l] += x.hi[l];
-                self.mag[l] += finite_mag(x.lo[l], x.hi[l]);
+                self.lo[l] += lo[l];
+                self.hi[l] += hi[l];
+                self.mag[l] += finite_mag(lo[l], hi[l]);
             }
         } else {
             for l in 0..live {
-                self.lo[l] += x.lo[l];
-                self.hi[l] += x.hi[l];
-                self.mag[l] += finite_mag(x.lo[l], x.hi[l]);
+                self.lo[l] += lo[l];
+                self.hi[l] += hi[l];
+                self.mag[l] += finite_mag(lo[l], hi[l]);
             }
         }
     }
@@ -278,7 +294,7 @@ impl LaneAcc {
     /// [`Acc::interval`], which counts every term: a sum split into parts and the parts
     /// added is still a sum of n terms, whose error is within (n − 1)u·Σ|terms|.
     #[inline(always)]
-    fn total(&self) -> Acc {
+    pub(super) fn total(&self) -> Acc {
         Acc {
             lo: self.lo.iter().sum(),
             hi: self.hi.iter().sum(),
@@ -324,6 +340,12 @@ impl<S: TermShape> TermSum<S> {
     #[inline]
     pub(super) fn weight(&self, i: usize) -> f64 {
         self.weights[i]
+    }
+
+    /// The weights of chunk `c` (terms `c·LANES..`, padding included).
+    #[inline(always)]
+    pub(super) fn weight_lanes(&self, c: usize) -> L {
+        self.weights[c * LANES..(c + 1) * LANES].try_into().unwrap()
     }
 
     /// Whether there are none (then the sum is its offset).
@@ -493,17 +515,43 @@ impl<S: TermShape> TermSum<S> {
     pub(super) fn segment_args(&self, seg: &Segment, out: &mut Vec<ArgLanes>) {
         out.clear();
         for base in (0..self.n).step_by(LANES) {
-            let mut lanes = self.segment_lanes(base, seg);
-            if !lanes.finite {
-                // A bound that is not finite takes the scalar path's special cases.
-                for l in 0..LANES {
-                    let r = self.segment_arg(base + l, seg);
-                    (lanes.lo[l], lanes.hi[l]) = (r.lo, r.hi);
-                    (lanes.slope_lo[l], lanes.slope_hi[l]) = r.slope;
-                }
-            }
-            out.push(lanes);
+            // The ends' bounds are not used here: inlined, their code is dropped.
+            out.push(self.finite_segment_lanes(base, seg).0);
         }
+    }
+
+    /// [`TermSum::segment_args`], with every term's bounds at the segment's ends into `ends`.
+    #[inline(always)]
+    pub(super) fn segment_args_ends(
+        &self,
+        seg: &Segment,
+        out: &mut Vec<ArgLanes>,
+        ends: &mut Vec<EndLanes>,
+    ) {
+        out.clear();
+        ends.clear();
+        for base in (0..self.n).step_by(LANES) {
+            let (a, e) = self.finite_segment_lanes(base, seg);
+            out.push(a);
+            ends.push(e);
+        }
+    }
+
+    /// [`TermSum::segment_lanes`], where a bound that is not finite takes the scalar path's
+    /// special cases.
+    #[inline(always)]
+    fn finite_segment_lanes(&self, base: usize, seg: &Segment) -> (ArgLanes, EndLanes) {
+        let (mut lanes, mut ends) = self.segment_lanes(base, seg);
+        if !lanes.finite {
+            for l in 0..LANES {
+                let r = self.segment_arg(base + l, seg);
+                (lanes.lo[l], lanes.hi[l]) = (r.lo, r.hi);
+                (lanes.slope_lo[l], lanes.slope_hi[l]) = r.slope;
+                (ends.start_lo[l], ends.start_hi[l]) = r.ends.0;
+                (ends.end_lo[l], ends.end_hi[l]) = r.ends.1;
+            }
+        }
+        (lanes, ends)
     }
 
     /// [`TermSum::segment_arg`] for the terms `base..base + LANES` (indices past the end
@@ -511,7 +559,7 @@ impl<S: TermShape> TermSum<S> {
     /// is the scalar path's, in the same order, so where every bound is finite the results
     /// are the same bits; `finite` says whether they are.
     #[inline(always)]
-    fn segment_lanes(&self, base: usize, seg: &Segment) -> ArgLanes {
+    fn segment_lanes(&self, base: usize, seg: &Segment) -> (ArgLanes, EndLanes) {
         let (a, b, vv, speed) = (seg.a, seg.b, seg.vv, seg.speed);
         let (o, v) = (seg.ray.origin, seg.ray.dir);
         let chunk = |xs: &[f64]| -> L { xs[base..base + LANES].try_into().unwrap() };
@@ -525,6 +573,7 @@ impl<S: TermShape> TermSum<S> {
         let wy: L = std::array::from_fn(|l| o.y - ys[l]);
         let wz: L = std::array::from_fn(|l| o.z - zs[l]);
         let mut out = ArgLanes::default();
+        let mut ends = EndLanes::default();
         let mut finite = true;
         for l in 0..LANES {
             let (wx, wy, wz) = (wx[l], wy[l], wz[l]);
@@ -565,17 +614,26 @@ impl<S: TermShape> TermSum<S> {
                 select(r > 0.0, wide(near - r, false), near),
                 select(r > 0.0, wide(far + r, true), far),
             );
-            let near = select(near > 0.0, near, 0.0);
-            let (lo, hi) = match S::ARG {
-                Arg::Distance => (near, far),
-                Arg::SquaredDistance => {
-                    let lo = wide(near * near, false);
-                    (select(lo > 0.0, lo, 0.0), wide(far * far, true))
-                }
+            // World distance bounds (lo ≥ 0) in units: `in_units`, as selects.
+            let in_units = |lo: f64, hi: f64| {
+                let (lo, hi) = match S::ARG {
+                    Arg::Distance => (lo, hi),
+                    Arg::SquaredDistance => {
+                        let lo = wide(lo * lo, false);
+                        (select(lo > 0.0, lo, 0.0), wide(hi * hi, true))
+                    }
+                };
+                let (lo, hi) = (lo * inv[l], hi * inv[l]);
+                let lo = lo - Self::UNIT_ERR * lo;
+                (select(lo > 0.0, lo, 0.0), hi + Self::UNIT_ERR * hi + ETA)
             };
-            let (lo, hi) = (lo * inv[l], hi * inv[l]);
-            let lo = lo - Self::UNIT_ERR * lo;
-            let (lo, hi) = (select(lo > 0.0, lo, 0.0), hi + Self::UNIT_ERR * hi + ETA);
+            let (lo, hi) = in_units(select(near > 0.0, near, 0.0), far);
+            let at_end = |d: f64, e: f64| {
+                let lo = d - e;
+                in_units(select(lo > 0.0, lo, 0.0), d + e)
+            };
+            (ends.start_lo[l], ends.start_hi[l]) = at_end(da, ea);
+            (ends.end_lo[l], ends.end_hi[l]) = at_end(db, eb);
             let err = select(ea > eb, ea, eb);
             let wv_err = 16.0 * U * w1 * seg.v1;
             let (na, nb) = (wv + a * vv, wv + b * vv);
@@ -606,7 +664,7 @@ impl<S: TermShape> TermSum<S> {
             out.slope_hi[l] = s_hi;
         }
         out.finite = finite;
-        out
+        (out, ends)
     }
 
     /// Encloses the sum and its derivative over the segment `t` of `ray`, narrowed by point
@@ -640,11 +698,10 @@ impl<S: TermShape> TermSum<S> {
         // and 1 − h_j (weights −1, offset 1: see `new`).
         let mut ranges = RANGES.take();
         ranges.clear();
-        ranges.extend(
-            args.iter()
-                .enumerate()
-                .map(|(c, a)| self.chunk_ranges(c, a)),
-        );
+        // A plain loop, not `extend`, whose out-of-line body would miss the vector build.
+        for (c, a) in args.iter().enumerate() {
+            ranges.push(self.chunk_ranges(c, a));
+        }
         let mut j = 0;
         for i in 1..self.n {
             if ranges[i / LANES].h_hi[i % LANES] > ranges[j / LANES].h_hi[j % LANES] {
@@ -1123,10 +1180,14 @@ mod tests {
     }
 
     fn args_match<S: TermShape>(sum: &TermSum<S>, seg: &Segment, what: &str) {
-        let mut lanes = Vec::new();
-        sum.segment_args(seg, &mut lanes);
+        let (mut lanes, mut ends, mut alone) = (Vec::new(), Vec::new(), Vec::new());
+        sum.segment_args_ends(seg, &mut lanes, &mut ends);
+        sum.segment_args(seg, &mut alone);
         for i in 0..sum.len() {
-            let (v, s) = (lanes[i / LANES].arg(i % LANES), sum.segment_arg(i, seg));
+            let (c, l) = (i / LANES, i % LANES);
+            let (v, s) = (lanes[c].arg(l), sum.segment_arg(i, seg));
+            let e = &ends[c];
+            let ((sa, sb), (ea, eb)) = s.ends;
             assert!(
                 same(v.lo, s.lo)
                     && same(v.hi, s.hi)
@@ -1134,6 +1195,16 @@ mod tests {
                     && same(v.slope.1, s.slope.1),
                 "{what}, term {i}: lanes {v:?}, scalar {s:?}"
             );
+            assert!(
+                same(e.start_lo[l], sa)
+                    && same(e.start_hi[l], sb)
+                    && same(e.end_lo[l], ea)
+                    && same(e.end_hi[l], eb),
+                "{what}, term {i}: ends in lanes differ from the scalar {:?}",
+                s.ends
+            );
+            let w = alone[c].arg(l);
+            assert!(same(w.lo, v.lo) && same(w.hi, v.hi) && same(w.slope.0, v.slope.0));
         }
     }
 

@@ -205,12 +205,12 @@ fn libm_bounds(y: f64) -> W {
     )
 }
 
-/// e^x over x (exp is increasing): libm at both ends, moved outward as [`libm_bounds`] does.
-#[inline]
+/// e^x over x (exp is increasing): the engine's proven exp ([`super::exp`]) at both ends.
+#[inline(always)]
 pub fn exp(x: W) -> W {
     W::new(
-        widen_by(x.lo.exp(), LIBM_REL, LIBM_ABS, false).max(0.0),
-        widen_by(x.hi.exp(), LIBM_REL, LIBM_ABS, true),
+        super::exp::exp_bounds(x.lo, 0.0).0,
+        super::exp::exp_bounds(x.hi, 0.0).1,
     )
 }
 

@@ -1,0 +1,245 @@
+//! The engine's e^x: plain f64 operations with a *proven* error bound, which vectorise.
+//!
+//! libm's exp is a call the vector loops cannot inline, and its error is bounded only by
+//! measurement (`gse_interval::LIBM_ULPS`). This one is a dozen flops that the compiler turns
+//! into vector instructions across [`LANES`](super::LANES) terms, the same bits in every build,
+//! and its error bound is derived below and held by a double-double reference in the tests.
+//!
+//! **Algorithm**, for x ∈ [[`MIN_ARG`], [`MAX_ARG`]]:
+//! 1. k = rint(fl(x · log₂e)), by adding and subtracting M = 1.5·2⁵² (for |t| < 2⁵¹, t + M lies
+//!    in [2⁵², 2⁵³), where the spacing is 1, so fl(t + M) − M is t rounded to an integer, and
+//!    the low bits of fl(t + M) hold k for step 4).
+//! 2. r = fl(fl(x − k·H) − fl(k·L)), with H + L ≈ ln 2 and H's significand 32 bits long
+//!    (fdlibm's split), so that k·H is exact for |k| < 2²¹.
+//! 3. p = e^r by its Taylor polynomial of degree 13, by Horner's rule.
+//! 4. y = p · 2^k, with 2^k built from k's bits.
+//!
+//! **Error bound** (u = 2⁻⁵³). Let r* = x − k ln 2 exactly, so e^x = 2^k e^{r*}.
+//! - |fl(x·log₂e) − x/ln 2| ≤ 709·1.45u + 1023u < 2.3·10⁻¹³, so |k − x/ln 2| ≤ ½ + 2.3·10⁻¹³
+//!   and |r*| ≤ ln 2 · that < ρ = 0.3466; |k| ≤ 1023.
+//! - Reduction: fl(x − kH) is one rounding of a value below ρ + 1023·2·10⁻¹⁰ in size (H is
+//!   within 2·10⁻¹⁰ of ln 2), fl(kL) one rounding of a value below 2·10⁻⁷, the difference one
+//!   rounding of a value below ρ; |ln 2 − H − L| < 2⁻⁸⁶, times |k|. So |r − r*| ≤ 0.70u, and
+//!   e^{r*} = e^r · e^{r* − r} is within 0.71u relative of e^r.
+//! - Truncation: |e^r − T₁₃(r)| ≤ ρ¹⁴/14! · e^ρ, below 0.075u relative to e^r ≥ e^{−ρ}.
+//! - Coefficients: ĉ_i = fl(1/i!) (exact for i ≤ 2), so |P̂(r) − T₁₃(r)| ≤ u Σ_{i≥3} ρ^i/i!
+//!   < 0.0073u, below 0.011u relative.
+//! - Horner: each step rounds a product and a sum, so the computed value is Σ ĉ_i r^i θ_i
+//!   with θ_i a product of at most 2i + 1 factors (1 ± u): |p − P̂(r)| ≤ Σ γ_{2i+1} ρ^i/i!
+//!   ≤ u(1 + 10⁻¹⁴) e^ρ (1 + 2ρ) < 2.395u, below 3.39u relative to e^{−ρ}.
+//! - Scaling by 2^k is exact while the result is normal: x ≥ −708 gives k ≥ −1021 and
+//!   p ≥ 0.70, above 2⁻¹⁰²²; x ≤ 709 gives k ≤ 1023 and p·2^k < 1.28·10³⁰⁸, finite.
+//!
+//! In all, |y − e^x| ≤ 4.19u·e^x ≤ 4.2u·|y|: [`EXP_REL`] = 5u holds it with room. Outside the
+//! range, [`exp_bounds`] gives [0, e^−708·(1 + ε)] below and [e^709·(1 − ε), +∞] above.
+
+use super::shape::{Span, widen_by};
+
+/// The unit roundoff, 2⁻⁵³.
+const U: f64 = f64::EPSILON * 0.5;
+
+/// The relative error bound of [`exp`] over [[`MIN_ARG`], [`MAX_ARG`]], relative to its result
+/// (see the module docs).
+pub const EXP_REL: f64 = 5.0 * U;
+
+/// The least argument [`exp`] is accurate at: its result stays normal above it.
+pub const MIN_ARG: f64 = -708.0;
+/// The greatest argument [`exp`] is accurate at: its result stays finite below it.
+pub const MAX_ARG: f64 = 709.0;
+
+/// log₂ e, rounded.
+const LOG2_E: f64 = std::f64::consts::LOG2_E;
+/// ln 2 to 32 significant bits (fdlibm's `ln2HI`, 0x3fe62e42_fee00000).
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+/// ln 2 − [`LN2_HI`], rounded (fdlibm's `ln2LO`, 0x3dea39ef_35793c76).
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+/// 1.5 · 2⁵²: adding it rounds to an integer held in the low bits.
+const ROUNDER: f64 = 6_755_399_441_055_744.0;
+
+/// 1/i! for i = 0..=13, each rounded once (factorials to 13! are exact in f64).
+const TAYLOR: [f64; 14] = [
+    1.0,
+    1.0,
+    0.5,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5_040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
+];
+
+/// e^x within [`EXP_REL`] relative for x ∈ [[`MIN_ARG`], [`MAX_ARG`]]; the argument is clamped
+/// into that range first (NaN stays NaN). Branch-free, so that lanes of it vectorise.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    // Comparisons, not `clamp` or `max`, so that NaN passes through.
+    let x = if x < MIN_ARG { MIN_ARG } else { x };
+    let x = if x > MAX_ARG { MAX_ARG } else { x };
+    let shifted = x * LOG2_E + ROUNDER;
+    let k = shifted - ROUNDER;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let mut p = TAYLOR[13];
+    for c in TAYLOR[..13].iter().rev() {
+        p = *c + r * p;
+    }
+    // The low 12 bits of fl(t + M)'s significand field are k mod 2¹² (2⁵¹ ≡ 0), so those bits
+    // plus 1023, shifted into the exponent field, are 2^k for −1022 ≤ k ≤ 1023.
+    let scale = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
+    p * scale
+}
+
+/// Bounds on e^{x*} for every exact x* within `rel`·|x| (plus 2⁻¹⁰⁷⁴) of x, `rel` ≥ 0 being
+/// the error of the argument itself: e^x moves by the factor e^{±δ} under a change δ of x, so
+/// the relative widening is [`EXP_REL`] + `rel`·|x|·(1 + ½) for `rel`·|x| ≤ ½ (e^δ − 1 ≤ 1.5δ
+/// there) — the caller passes the argument error it knows. [`widen_by`] adds its own
+/// roundings and 2⁻¹⁰⁷⁴. Outside [[`MIN_ARG`], [`MAX_ARG`]] the bound on the far side is 0 or
+/// +∞ (see the module docs).
+#[inline(always)]
+pub fn exp_bounds(x: f64, rel: f64) -> Span {
+    let y = exp(x);
+    let xc = if x < MIN_ARG { -MIN_ARG } else { x.abs() };
+    let xc = if xc > MAX_ARG { MAX_ARG } else { xc };
+    let e = EXP_REL + 1.5 * rel * xc;
+    let lo = widen_by(y, e, 0.0, false);
+    let hi = widen_by(y, e, 0.0, true);
+    (
+        if x < MIN_ARG { 0.0 } else { lo },
+        if x > MAX_ARG { f64::INFINITY } else { hi },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// A double-double: hi + lo with |lo| ≤ ½ ulp(hi). Error-free sums and products
+    /// (Knuth's two-sum; Dekker's product via the exact `mul_add`).
+    #[derive(Clone, Copy)]
+    struct Dd(f64, f64);
+
+    impl Dd {
+        fn add(self, o: Dd) -> Dd {
+            let s = self.0 + o.0;
+            let v = s - self.0;
+            let e = (self.0 - (s - v)) + (o.0 - v) + self.1 + o.1;
+            let h = s + e;
+            Dd(h, e - (h - s))
+        }
+        fn mul(self, o: Dd) -> Dd {
+            let p = self.0 * o.0;
+            let e = self.0.mul_add(o.0, -p) + (self.0 * o.1 + self.1 * o.0);
+            let h = p + e;
+            Dd(h, e - (h - p))
+        }
+        fn scale(self, c: f64) -> Dd {
+            self.mul(Dd(c, 0.0))
+        }
+    }
+
+    /// e^x in double-double, independently of [`exp`]: x − k·ln 2 with ln 2 to 106 bits, the
+    /// Taylor series to 40 terms (far past convergence for |r| ≤ ½), scaled by 2^k (exact).
+    fn exp_dd(x: f64) -> Dd {
+        const LN2: Dd = Dd(std::f64::consts::LN_2, 2.319_046_813_846_299_6e-17);
+        let k = (x / std::f64::consts::LN_2).round();
+        let r = Dd(x, 0.0).add(LN2.scale(-k));
+        let (mut sum, mut term) = (Dd(1.0, 0.0), Dd(1.0, 0.0));
+        for i in 1..40 {
+            term = term.mul(r).scale(1.0 / f64::from(i));
+            // 1/i rounded: the error shrinks with each term's size (≤ 40u relative in all).
+            sum = sum.add(term);
+        }
+        let two_k = 2f64.powi(k as i32);
+        Dd(sum.0 * two_k, sum.1 * two_k)
+    }
+
+    /// The error of `y` against the reference, relative to `y`.
+    fn rel_error(y: f64, z: Dd) -> f64 {
+        ((y - z.0) - z.1).abs() / y
+    }
+
+    /// Arguments where the error is likeliest: the reduction's ends r = ±ln 2 / 2 for every k,
+    /// the range's ends, near 0, and at random.
+    fn arguments() -> Vec<f64> {
+        let mut rng = SplitMix64::new(21);
+        let mut out = vec![0.0, -0.0, 1e-300, -1e-300, 1e-17, -1e-17, MIN_ARG, MAX_ARG];
+        for k in -1021..=1023 {
+            let edge = (f64::from(k) + 0.5) * std::f64::consts::LN_2;
+            let mut x = edge;
+            for _ in 0..4 {
+                out.push(x);
+                out.push(-x);
+                x = x.next_up();
+            }
+            out.push(edge.next_down());
+        }
+        for _ in 0..200_000 {
+            out.push(rng.range(MIN_ARG, MAX_ARG));
+            out.push(rng.range(-1.0, 1.0));
+        }
+        out.retain(|x| (MIN_ARG..=MAX_ARG).contains(x));
+        out
+    }
+
+    #[test]
+    fn the_error_is_within_its_proven_bound_against_double_double() {
+        let mut worst = (0.0, 0.0);
+        for x in arguments() {
+            let e = rel_error(exp(x), exp_dd(x));
+            if e > worst.0 {
+                worst = (e, x);
+            }
+        }
+        println!("worst relative error {:.3}u at {}", worst.0 / U, worst.1);
+        assert!(worst.0 <= EXP_REL, "{} at {}", worst.0 / U, worst.1);
+    }
+
+    #[test]
+    fn bounds_hold_the_double_double_value() {
+        for x in arguments() {
+            let z = exp_dd(x);
+            let (lo, hi) = exp_bounds(x, 0.0);
+            // lo ≤ z and z ≤ hi, z = z.0 + z.1 exactly.
+            assert!((lo - z.0) - z.1 <= 0.0, "lo {lo} above e^{x}");
+            assert!((hi - z.0) - z.1 >= 0.0, "hi {hi} below e^{x}");
+        }
+    }
+
+    #[test]
+    fn arguments_off_by_their_error_stay_inside() {
+        // x known to rel·|x|: e^{x(1 ± rel)} inside the bounds.
+        let rel = 4.0 * U;
+        let mut rng = SplitMix64::new(22);
+        for _ in 0..20_000 {
+            let x = rng.range(-700.0, 700.0);
+            let (lo, hi) = exp_bounds(x, rel);
+            for x_star in [x * (1.0 - rel), x * (1.0 + rel)] {
+                // x* itself is rounded: e^{fl(x*)} ≈ e^{x*} within |x|u, inside 1.5·rel·|x|.
+                let z = exp_dd(x_star);
+                assert!((lo - z.0) - z.1 <= 0.0 && (hi - z.0) - z.1 >= 0.0, "{x}");
+            }
+        }
+    }
+
+    #[test]
+    fn beyond_the_range_the_far_bound_is_zero_or_infinity() {
+        for x in [-709.0, -745.0, -1e300, f64::NEG_INFINITY] {
+            let (lo, hi) = exp_bounds(x, 0.0);
+            assert_eq!(lo, 0.0);
+            assert!(hi > 0.0 && hi < 1e-307, "{x}: {hi}");
+        }
+        for x in [709.5, 710.0, 1e300, f64::INFINITY] {
+            let (lo, hi) = exp_bounds(x, 0.0);
+            assert_eq!(hi, f64::INFINITY);
+            assert!(lo > 8e307 && lo < f64::MAX, "{x}: {lo}");
+        }
+        let (lo, hi) = exp_bounds(f64::NAN, 0.0);
+        assert!(lo.is_nan() && hi.is_nan());
+    }
+}

@@ -1,0 +1,270 @@
+//! [`WL`]: [`W`] for [`LANES`] terms at once, for the vector term loops of
+//! [`GseSum`](super::GseSum).
+//!
+//! Each operation is [`W`]'s, lane by lane, with every branch written as a select, so that the
+//! compiler turns it into vector instructions and the bounds are W's bits (the tests hold them
+//! equal). The rare case W takes a slow path for — a product meeting 0 · ∞ — sends the whole
+//! chunk lane by lane through W itself.
+
+// Lane loops index several arrays by the lane, on purpose: each becomes one vector operation.
+#![allow(clippy::needless_range_loop)]
+
+use super::exp::exp_bounds;
+use super::shape::{LANES, Lanes as L, widen};
+use super::wide::{self, W};
+
+/// [`LANES`] ranges [lo, hi], one array per bound. Never NaN, as [`W`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WL {
+    /// The lower bounds.
+    pub lo: L,
+    /// The upper bounds.
+    pub hi: L,
+}
+
+/// One value per lane. A plain loop over a filled array, which the compiler unrolls and turns
+/// into vector operations; `std::array::from_fn` around a large body is not always inlined.
+#[inline(always)]
+fn lanes(f: impl Fn(usize) -> f64) -> L {
+    let mut out = [0.0; LANES];
+    for l in 0..LANES {
+        out[l] = f(l);
+    }
+    out
+}
+
+/// `if c { x } else { y }`, written so that it compiles to a blend.
+#[inline(always)]
+fn select(c: bool, x: f64, y: f64) -> f64 {
+    if c { x } else { y }
+}
+
+impl WL {
+    /// [lo, hi] lane by lane as [`W::new`] makes them: the whole line where a bound is NaN or
+    /// lo > hi (exactly where lo ≤ hi fails).
+    #[inline(always)]
+    pub fn new(lo: L, hi: L) -> WL {
+        WL {
+            lo: lanes(|l| select(lo[l] <= hi[l], lo[l], f64::NEG_INFINITY)),
+            hi: lanes(|l| select(lo[l] <= hi[l], hi[l], f64::INFINITY)),
+        }
+    }
+
+    /// `w` in every lane.
+    #[inline(always)]
+    pub fn splat(w: W) -> WL {
+        WL {
+            lo: [w.lo; LANES],
+            hi: [w.hi; LANES],
+        }
+    }
+
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> W {
+        W {
+            lo: self.lo[l],
+            hi: self.hi[l],
+        }
+    }
+
+    /// Lane by lane through `f` (the slow paths).
+    #[inline(always)]
+    fn each(f: impl Fn(usize) -> W) -> WL {
+        let w: [W; LANES] = std::array::from_fn(f);
+        WL {
+            lo: lanes(|l| w[l].lo),
+            hi: lanes(|l| w[l].hi),
+        }
+    }
+
+    /// Rounded bounds moved one ulp outward ([`W`]'s `rounded`).
+    #[inline(always)]
+    fn rounded(lo: L, hi: L) -> WL {
+        WL::new(
+            lanes(|l| widen(lo[l], false)),
+            lanes(|l| widen(hi[l], true)),
+        )
+    }
+
+    /// self + o.
+    #[inline(always)]
+    pub fn add(self, o: WL) -> WL {
+        WL::rounded(
+            lanes(|l| self.lo[l] + o.lo[l]),
+            lanes(|l| self.hi[l] + o.hi[l]),
+        )
+    }
+
+    /// self − o.
+    #[inline(always)]
+    pub fn sub(self, o: WL) -> WL {
+        WL::rounded(
+            lanes(|l| self.lo[l] - o.hi[l]),
+            lanes(|l| self.hi[l] - o.lo[l]),
+        )
+    }
+
+    /// self + c for an exact c.
+    #[inline(always)]
+    pub fn add_f(self, c: f64) -> WL {
+        WL::rounded(lanes(|l| self.lo[l] + c), lanes(|l| self.hi[l] + c))
+    }
+
+    /// self · c for an exact c, the same in every lane.
+    #[inline(always)]
+    pub fn mul_f(self, c: f64) -> WL {
+        self.mul_lanes_f(&[c; LANES])
+    }
+
+    /// self · c_l lane by lane, for exact c_l.
+    #[inline(always)]
+    pub fn mul_lanes_f(self, c: &L) -> WL {
+        let (a, b) = (lanes(|l| self.lo[l] * c[l]), lanes(|l| self.hi[l] * c[l]));
+        WL::rounded(
+            lanes(|l| select(c[l] >= 0.0, a[l], b[l])),
+            lanes(|l| select(c[l] >= 0.0, b[l], a[l])),
+        )
+    }
+
+    /// self · o from the four corner products; where a lane meets 0 · ∞, the chunk goes
+    /// through [`W::mul`].
+    #[inline(always)]
+    pub fn mul(self, o: WL) -> WL {
+        let p1 = lanes(|l| self.lo[l] * o.lo[l]);
+        let p2 = lanes(|l| self.lo[l] * o.hi[l]);
+        let p3 = lanes(|l| self.hi[l] * o.lo[l]);
+        let p4 = lanes(|l| self.hi[l] * o.hi[l]);
+        let mut nan = false;
+        for l in 0..LANES {
+            nan |= (p1[l] + p2[l] + p3[l] + p4[l]).is_nan();
+        }
+        if nan {
+            return WL::each(|l| self.lane(l).mul(o.lane(l)));
+        }
+        let min = |x: f64, y: f64| select(x < y, x, y);
+        let max = |x: f64, y: f64| select(x > y, x, y);
+        WL::rounded(
+            lanes(|l| min(min(p1[l], p2[l]), min(p3[l], p4[l]))),
+            lanes(|l| max(max(p1[l], p2[l]), max(p3[l], p4[l]))),
+        )
+    }
+
+    /// self², which is ≥ 0.
+    #[inline(always)]
+    pub fn sqr(self) -> WL {
+        let mut out = WL::splat(W::point(0.0));
+        for l in 0..LANES {
+            let (lo, hi) = (self.lo[l], self.hi[l]);
+            let (a, b) = (lo * lo, hi * hi);
+            let straddles = lo <= 0.0 && hi >= 0.0;
+            let up = widen(a.max(b), true);
+            let down = widen(a.min(b), false).max(0.0);
+            // W::new of the two bounds: `up` is never below `down` unless NaN.
+            let (lo, hi) = (select(straddles, 0.0, down), up);
+            out.lo[l] = select(lo <= hi, lo, f64::NEG_INFINITY);
+            out.hi[l] = select(lo <= hi, hi, f64::INFINITY);
+        }
+        out
+    }
+
+    /// self ∩ [lo, hi], as [`W::clamp`].
+    #[inline(always)]
+    pub fn clamp(self, lo: f64, hi: f64) -> WL {
+        let (a, b) = (lanes(|l| self.lo[l].max(lo)), lanes(|l| self.hi[l].min(hi)));
+        let bound = W::new(lo, hi);
+        WL {
+            lo: lanes(|l| select(a[l] <= b[l], a[l], bound.lo)),
+            hi: lanes(|l| select(a[l] <= b[l], b[l], bound.hi)),
+        }
+    }
+
+    /// [lo − e, hi + e] with e = rel·(max(|lo|, |hi|) + abs): a widening for an error bounded
+    /// by the magnitudes (the ripple's phase).
+    #[inline(always)]
+    pub fn grow(self, rel: f64, abs: f64) -> WL {
+        let e = lanes(|l| rel * (self.lo[l].abs().max(self.hi[l].abs()) + abs));
+        WL::new(lanes(|l| self.lo[l] - e[l]), lanes(|l| self.hi[l] + e[l]))
+    }
+
+    /// e^self ([`wide::exp`]'s bounds, vectorised).
+    #[inline(always)]
+    pub fn exp(self) -> WL {
+        WL::new(
+            lanes(|l| exp_bounds(self.lo[l], 0.0).0),
+            lanes(|l| exp_bounds(self.hi[l], 0.0).1),
+        )
+    }
+
+    /// sin and cos over each lane ([`wide::sin_cos`], lane by lane: its cases branch).
+    #[inline(always)]
+    pub fn sin_cos(self) -> (WL, WL) {
+        let both: [(W, W); LANES] = std::array::from_fn(|l| wide::sin_cos(self.lane(l)));
+        (WL::each(|l| both[l].0), WL::each(|l| both[l].1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// Ranges of every kind W treats differently: signs, zeros, infinities, points.
+    fn pick(rng: &mut SplitMix64) -> W {
+        let special = [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, 1.0, -1.0];
+        let mut x = || {
+            if rng.next_f64() < 0.15 {
+                special[(rng.next_f64() * 6.0) as usize % 6]
+            } else {
+                let e = rng.range(-20.0, 20.0);
+                let s = if rng.next_f64() < 0.5 { -1.0 } else { 1.0 };
+                s * rng.next_f64() * 2f64.powf(e)
+            }
+        };
+        let (a, b) = (x(), x());
+        if rng.next_f64() < 0.1 {
+            W::new(a, a)
+        } else {
+            W::new(a.min(b), a.max(b))
+        }
+    }
+
+    fn same(a: W, b: W) -> bool {
+        let eq = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x == 0.0 && y == 0.0);
+        eq(a.lo, b.lo) && eq(a.hi, b.hi)
+    }
+
+    #[test]
+    fn every_operation_is_w_lane_by_lane() {
+        let mut rng = SplitMix64::new(31);
+        for _ in 0..20_000 {
+            let x: [W; LANES] = std::array::from_fn(|_| pick(&mut rng));
+            let y: [W; LANES] = std::array::from_fn(|_| pick(&mut rng));
+            let c: L = std::array::from_fn(|_| pick(&mut rng).lo.clamp(-1e300, 1e300));
+            let (xl, yl) = (WL::each(|l| x[l]), WL::each(|l| y[l]));
+            let (s, cs) = (xl.sin_cos(), (xl.exp(), xl.sqr()));
+            for l in 0..LANES {
+                let checks = [
+                    (xl.add(yl).lane(l), x[l].add(y[l]), "add"),
+                    (xl.sub(yl).lane(l), x[l].sub(y[l]), "sub"),
+                    (xl.mul(yl).lane(l), x[l].mul(y[l]), "mul"),
+                    (xl.add_f(c[0]).lane(l), x[l].add_f(c[0]), "add_f"),
+                    (xl.mul_f(c[0]).lane(l), x[l].mul_f(c[0]), "mul_f"),
+                    (xl.mul_lanes_f(&c).lane(l), x[l].mul_f(c[l]), "mul_lanes_f"),
+                    (cs.1.lane(l), x[l].sqr(), "sqr"),
+                    (xl.clamp(0.0, 1.0).lane(l), x[l].clamp(0.0, 1.0), "clamp"),
+                    (cs.0.lane(l), wide::exp(x[l]), "exp"),
+                    (s.0.lane(l), wide::sin_cos(x[l]).0, "sin"),
+                ];
+                for (got, want, op) in checks {
+                    assert!(
+                        same(got, want),
+                        "{op} of {:?}, {:?}: {got:?} ≠ {want:?}",
+                        x[l],
+                        y[l]
+                    );
+                }
+            }
+        }
+    }
+}
