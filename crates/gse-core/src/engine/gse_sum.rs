@@ -687,7 +687,7 @@ mod tests {
             ShapeFamily::Constant,
             ShapeFamily::InversePower,
         ] {
-            for bump in [BumpFn::None, ripple.clone()] {
+            for bump in [BumpFn::None, ripple] {
                 let shape = ShapeFn::default_for(family);
                 out.push(GseModel::new(points.clone(), 0.35 * scale, shape, bump).unwrap());
             }
@@ -738,7 +738,7 @@ mod tests {
         }
     }
 
-    /// The AVX2 build of the enclosure (where the CPU has it) computes the baseline build's
+    /// Every vector build of the enclosure the CPU can run computes the baseline build's
     /// bits, so that images do not depend on the machine.
     #[test]
     fn the_vector_build_computes_the_baseline_bits() {
@@ -753,12 +753,13 @@ mod tests {
                 let c = eye.length() * rng.range(0.6, 1.4);
                 let half = scale * 10f64.powf(rng.range(-5.0, 0.0));
                 let t = Interval::new(c - half, c + half).unwrap();
-                let wide = super::super::simd::widest(
+                let builds = super::super::simd::every_build(
                     #[inline(always)]
                     || sum.enclose(&ray, t),
                 );
-                let base = sum.enclose(&ray, t);
-                assert_eq!(format!("{wide:?}"), format!("{base:?}"), "{m:?}");
+                for wide in &builds[1..] {
+                    assert_eq!(format!("{wide:?}"), format!("{:?}", builds[0]), "{m:?}");
+                }
             }
         }
     }

@@ -36,6 +36,7 @@ pub mod shapes;
 mod simd;
 mod slab;
 mod sum;
+pub mod trig;
 mod wide;
 mod wide_lanes;
 

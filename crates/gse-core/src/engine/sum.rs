@@ -1278,25 +1278,22 @@ mod tests {
         check(&BlinnTerm, -2.3, &args);
     }
 
-    /// The AVX2 build of an enclosure (where the CPU has it) against the baseline build:
-    /// the same bits, so that images do not depend on the machine.
+    /// Every vector build of an enclosure the CPU can run (AVX2) against the
+    /// baseline build: the same bits, so that images do not depend on the machine.
     #[test]
     fn the_vector_build_computes_the_baseline_bits() {
         fn check<S: TermShape>(sum: &TermSum<S>, ray: &Ray, t: Interval) {
-            let wide = simd::widest(
+            let builds = simd::every_build(
                 #[inline(always)]
                 || sum.enclose(ray, t),
             );
-            let base = sum.enclose(ray, t);
             let bits = |e: &Enclosure| {
                 let ends = e.ends.map(|(a, b)| [a.lo(), a.hi(), b.lo(), b.hi()]);
-                ([e.f.lo(), e.f.hi(), e.df.lo(), e.df.hi()], ends)
+                format!("{:?}", ([e.f.lo(), e.f.hi(), e.df.lo(), e.df.hi()], ends))
             };
-            assert_eq!(
-                format!("{:?}", bits(&wide)),
-                format!("{:?}", bits(&base)),
-                "{ray:?} over {t}"
-            );
+            for wide in &builds[1..] {
+                assert_eq!(bits(wide), bits(&builds[0]), "{ray:?} over {t}");
+            }
         }
         let mut rng = SplitMix64::new(5);
         for case in 0..500 {

@@ -6,11 +6,12 @@
 //! a fused multiply-add — in software on this target); here each bound is rounded to nearest and
 //! then moved one ulp outward ([`widen`]), which holds the exact result of the operation on the
 //! bounds (a round-to-nearest result is within half an ulp of it). One ulp looser per
-//! operation, and several times cheaper. [`sin_cos`] gives both functions' ranges over an
-//! interval from libm at its ends, for the ripple bump.
+//! operation, and several times cheaper. [`exp`] and [`sin_cos`] give those functions' ranges
+//! over an interval from the engine's own proven exp, sin and cos at its ends ([`super::exp`],
+//! [`super::trig`]), branch-free so that [`WL`](super::wide_lanes::WL) can run them in lanes.
 
-use super::shape::{Span, widen, widen_by};
-use gse_interval::{Interval, LIBM_ULPS};
+use super::shape::{Span, widen};
+use gse_interval::Interval;
 
 /// [lo, hi], lo ≤ hi; either may be infinite. Never NaN: an operation whose exact result is
 /// undefined somewhere (0 · ∞, ∞ − ∞, a divisor holding 0) gives the whole line.
@@ -177,33 +178,12 @@ impl W {
 }
 
 /// Beyond this |argument| sin and cos give [−1, 1] (as `gse_interval`'s do): the range where
-/// libm's error was measured.
-const TRIG_MAX_ARG: f64 = 1_048_576.0;
+/// the engine's sin and cos are bounded ([`super::trig`]).
+const TRIG_MAX_ARG: f64 = super::trig::MAX_ARG;
 
-/// Up to this width, sin and cos over an interval are taken from its midpoint and their
-/// Lipschitz constant 1 (one libm call each); the ends would give a range tighter by at most
-/// this width.
-const TRIG_POINT_WIDTH: f64 = 1e-9;
-
-/// Up to this width (below π, with room), sin and cos over an interval come from libm at its
-/// ends and the other function's signs there (see [`sin_cos`]).
+/// Below this width (below π, with room), sin and cos over an interval come from their values
+/// at its ends and the other function's signs there (see [`sin_cos`]).
 const TRIG_ENDS_WIDTH: f64 = 3.0;
-
-/// [`LIBM_ULPS`] ulps, relative (an ulp of y is at most 2u|y|) and below the normal range.
-const LIBM_REL: f64 = 2.0 * LIBM_ULPS as f64 * f64::EPSILON * 0.5;
-const LIBM_ABS: f64 = LIBM_ULPS as f64 * f64::from_bits(1);
-
-/// libm's sin or cos of an exact argument, moved outward by [`LIBM_ULPS`] ulps (by measurement,
-/// not proof: see `gse_interval::LIBM_ULPS`), within [−1, 1]. An ulp of y is at most 2u|y|, or
-/// η below the normal range, so the move is by 2·LIBM_ULPS·u relative and LIBM_ULPS·η absolute
-/// ([`widen_by`] accounts for its own roundings).
-#[inline]
-fn libm_bounds(y: f64) -> W {
-    W::new(
-        widen_by(y, LIBM_REL, LIBM_ABS, false).max(-1.0),
-        widen_by(y, LIBM_REL, LIBM_ABS, true).min(1.0),
-    )
-}
 
 /// e^x over x (exp is increasing): the engine's proven exp ([`super::exp`]) at both ends.
 #[inline(always)]
@@ -214,70 +194,67 @@ pub fn exp(x: W) -> W {
     )
 }
 
-/// sin and cos over x, in one pass over its ends.
+/// sin and cos over [lo, hi] from their values at the ends, branch-free (so that lanes of it
+/// vectorise), and whether the interval needs [`sin_cos`]'s wide case instead. Beyond
+/// [`TRIG_MAX_ARG`] (or NaN) both are [−1, 1].
 ///
-/// - Narrower than [`TRIG_POINT_WIDTH`]: sin(c) ± r and cos(c) ± r from the midpoint c and
-///   radius r (|sin x − sin c| ≤ |x − c|), one ulp outward.
-/// - Narrower than [`TRIG_ENDS_WIDTH`] (w < π): libm at both ends. A function's interior
-///   extremum is where the other vanishes; a zero z of cos lies in x exactly when cos has no
-///   certain common sign at the ends (zeros of cos are π apart, farther than the width). There
-///   sin is ±1, with the sign sin has at the nearer end (within w/2 < π/2 of z, where sin keeps
-///   its sign). The nearer end is the one where |sin| is larger: |sin| is cos δ at distance δ
-///   from z, and the farther end's |cos δ₂| = cos(π − δ₂) exceeds the nearer's cos δ₁ only if
-///   δ₁ + δ₂ = w > π. There |sin| ≥ cos(w/2) ≥ cos 1.5 > 0.07, a sign no rounding can flip.
-///   Likewise for cos, where sin vanishes.
-/// - Otherwise through `gse_interval`'s sin and cos.
-///
-/// Inlined, so that a caller that keeps only sin (a point value, which needs no derivative)
-/// does not compute cos (fig5-bumps at 96²: 325 M → 306 M instructions).
+/// For a width w < π: a function's interior extremum is where the other vanishes; a zero z of
+/// cos lies in the interval exactly when cos has no certain common sign at the ends (zeros of
+/// cos are π apart, farther than the width). There sin is ±1, with the sign sin has at the
+/// nearer end (within w/2 < π/2 of z, where sin keeps its sign). The nearer end is the one
+/// where |sin| is larger: |sin| is cos δ at distance δ from z, and the farther end's
+/// |cos δ₂| = cos(π − δ₂) exceeds the nearer's cos δ₁ only if δ₁ + δ₂ = w > π. There
+/// |sin| ≥ cos(w/2) ≥ cos 1.5 > 0.07, a sign no rounding can flip. Likewise for cos, where sin
+/// vanishes. The ends' values are bounded by [`super::trig::sin_cos_bounds`] (proven).
+#[inline(always)]
+pub fn sin_cos_ends(lo: f64, hi: f64) -> (Span, Span, bool) {
+    let in_range = lo.abs() <= TRIG_MAX_ARG && hi.abs() <= TRIG_MAX_ARG;
+    let narrow = hi - lo < TRIG_ENDS_WIDTH;
+    // Out of range, the ends are taken at 0 (and the result dropped): no NaN or huge argument
+    // enters the vector code.
+    let (a, b) = (
+        if in_range { lo } else { 0.0 },
+        if in_range { hi } else { 0.0 },
+    );
+    let ((sa, ca), (sb, cb)) = (
+        super::trig::sin_cos_bounds(a),
+        super::trig::sin_cos_bounds(b),
+    );
+    // f over the interval, with the extremum where `other` may vanish.
+    let range = |fa: Span, fb: Span, oa: Span, ob: Span| {
+        let lo = if fa.0 < fb.0 { fa.0 } else { fb.0 };
+        let hi = if fa.1 > fb.1 { fa.1 } else { fb.1 };
+        let positive = |o: Span| o.0 > 0.0;
+        let negative = |o: Span| o.1 < 0.0;
+        let same_sign = (positive(oa) && positive(ob)) || (negative(oa) && negative(ob));
+        let mag = |f: Span| f.0.abs().max(f.1.abs());
+        let end_lo = if mag(fa) >= mag(fb) { fa.0 } else { fb.0 };
+        let up = end_lo > 0.0;
+        (
+            if !same_sign && !up { -1.0 } else { lo },
+            if !same_sign && up { 1.0 } else { hi },
+        )
+    };
+    let (sin, cos) = (range(sa, sb, ca, cb), range(ca, cb, sa, sb));
+    let keep = in_range && narrow;
+    let full = |f: Span| (if keep { f.0 } else { -1.0 }, if keep { f.1 } else { 1.0 });
+    (full(sin), full(cos), in_range && !narrow)
+}
+
+/// sin and cos over x: [`sin_cos_ends`], and for an interval at least [`TRIG_ENDS_WIDTH`] wide
+/// (within range) `gse_interval`'s sin and cos.
 #[inline(always)]
 pub fn sin_cos(x: W) -> (W, W) {
-    const FULL: W = W { lo: -1.0, hi: 1.0 };
-    if !(x.lo.abs() <= TRIG_MAX_ARG && x.hi.abs() <= TRIG_MAX_ARG) {
-        return (FULL, FULL);
+    let (sin, cos, wide) = sin_cos_ends(x.lo, x.hi);
+    if wide {
+        return sin_cos_wide(x);
     }
-    let width = x.hi - x.lo;
-    if width <= TRIG_POINT_WIDTH {
-        let c = 0.5 * (x.lo + x.hi);
-        let r = widen((x.hi - c).max(c - x.lo), true);
-        let around = |y: f64| {
-            let b = libm_bounds(y);
-            W::new(
-                widen(b.lo - r, false).max(-1.0),
-                widen(b.hi + r, true).min(1.0),
-            )
-        };
-        return (around(c.sin()), around(c.cos()));
-    }
-    if width < TRIG_ENDS_WIDTH {
-        let ((sa, ca), (sb, cb)) = (x.lo.sin_cos(), x.hi.sin_cos());
-        let (sa, sb, ca, cb) = (
-            libm_bounds(sa),
-            libm_bounds(sb),
-            libm_bounds(ca),
-            libm_bounds(cb),
-        );
-        // f over x, with the extremum where `other` may vanish.
-        let range = |fa: W, fb: W, oa: W, ob: W| {
-            let (mut lo, mut hi) = (fa.lo.min(fb.lo), fa.hi.max(fb.hi));
-            let certain_sign = |o: W| o.lo > 0.0 || o.hi < 0.0;
-            let same_sign = certain_sign(oa) && certain_sign(ob) && (oa.lo > 0.0) == (ob.lo > 0.0);
-            if !same_sign {
-                let end = if fa.lo.abs().max(fa.hi.abs()) >= fb.lo.abs().max(fb.hi.abs()) {
-                    fa
-                } else {
-                    fb
-                };
-                if end.lo > 0.0 {
-                    hi = 1.0;
-                } else {
-                    lo = -1.0;
-                }
-            }
-            W::new(lo, hi)
-        };
-        return (range(sa, sb, ca, cb), range(ca, cb, sa, sb));
-    }
+    (W::of(sin), W::of(cos))
+}
+
+/// sin and cos over a wide interval, through `gse_interval`.
+#[cold]
+pub fn sin_cos_wide(x: W) -> (W, W) {
     let iv = Interval::new(x.lo, x.hi).unwrap_or(Interval::ENTIRE);
     let w = |y: Interval| W::new(y.lo(), y.hi());
     (w(iv.sin()), w(iv.cos()))

@@ -196,11 +196,28 @@ impl WL {
         )
     }
 
-    /// sin and cos over each lane ([`wide::sin_cos`], lane by lane: its cases branch).
+    /// sin and cos over each lane ([`wide::sin_cos`]): the ends' case in lanes, and the rare
+    /// wide lane through the scalar wide case.
     #[inline(always)]
     pub fn sin_cos(self) -> (WL, WL) {
-        let both: [(W, W); LANES] = std::array::from_fn(|l| wide::sin_cos(self.lane(l)));
-        (WL::each(|l| both[l].0), WL::each(|l| both[l].1))
+        let (mut sin, mut cos) = (WL::splat(W::point(0.0)), WL::splat(W::point(0.0)));
+        let mut wide = false;
+        for l in 0..LANES {
+            let (s, c, w) = wide::sin_cos_ends(self.lo[l], self.hi[l]);
+            (sin.lo[l], sin.hi[l]) = s;
+            (cos.lo[l], cos.hi[l]) = c;
+            wide |= w;
+        }
+        if wide {
+            for l in 0..LANES {
+                if wide::sin_cos_ends(self.lo[l], self.hi[l]).2 {
+                    let (s, c) = wide::sin_cos_wide(self.lane(l));
+                    (sin.lo[l], sin.hi[l]) = (s.lo, s.hi);
+                    (cos.lo[l], cos.hi[l]) = (c.lo, c.hi);
+                }
+            }
+        }
+        (sin, cos)
     }
 }
 
