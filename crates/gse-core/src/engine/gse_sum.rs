@@ -101,6 +101,8 @@ trait Range: Num {
     fn clamp(self, lo: f64, hi: f64) -> Self;
     /// [lo − e, hi + e], e = rel·(max(|lo|, |hi|) + abs).
     fn grow(self, rel: f64, abs: f64) -> Self;
+    /// −self, exact.
+    fn neg(self) -> Self;
     fn exp(self) -> Self;
     fn sin_cos(self) -> (Self, Self);
     /// The [`InversePower`] shape's ranges of h and h' over self.
@@ -126,6 +128,9 @@ impl Range for W {
     fn grow(self, rel: f64, abs: f64) -> W {
         let e = rel * (self.lo.abs().max(self.hi.abs()) + abs);
         W::new(self.lo - e, self.hi + e)
+    }
+    fn neg(self) -> W {
+        W::new(-self.hi, -self.lo)
     }
     fn exp(self) -> W {
         wide::exp(self)
@@ -163,6 +168,10 @@ impl Range for WL {
     #[inline(always)]
     fn grow(self, rel: f64, abs: f64) -> WL {
         WL::grow(self, rel, abs)
+    }
+    #[inline(always)]
+    fn neg(self) -> WL {
+        WL::new(self.hi.map(|x| -x), self.lo.map(|x| -x))
     }
     #[inline(always)]
     fn exp(self) -> WL {
@@ -340,14 +349,18 @@ impl GseSum {
         (sin.mul_f(r.a), cos.mul_f(r.a).mul_f(r.omega))
     }
 
-    /// T, T_s, T_δ from the factors (see the module docs), for f64 or ranges alike; the bump
-    /// factor c(δ), c'(δ) is `None` where it is 1 (the ratio families), which saves its products.
+    /// T, T_s and T_δ / D(δ) from the factors (see the module docs), for f64 or ranges alike.
+    /// The bump factor c(δ) is `None` where it is 1 (the ratio families), which saves its
+    /// products. T_δ comes without the factor D(δ) every term shares — 1/δ² for the ratio
+    /// families (`part`'s P_δ comes as P_δ·δ²), c'(δ) where c ≠ 1 (inverse-power, whose P has
+    /// no δ: T_δ = c'(δ)·B) — so that the sum multiplies it once ([`GseSum::delta_factor`]):
+    /// Σ D·u_i = D·Σ u_i exactly, and D·Σ u_i ⊆ Σ D·u_i in interval arithmetic.
     #[inline(always)]
     fn partials<N: Num>(
         phi: N::Factor,
         s: N,
         p: Partials<N>,
-        c: Option<(N, N)>,
+        c: Option<N>,
         g: Option<(N, N)>,
     ) -> Partials<N> {
         let (pv, ps, pd) = p;
@@ -356,11 +369,20 @@ impl GseSum {
             let sm1 = s - N::cst(1.0);
             let (b, bs) = (g * sm1, dg * sm1 + g);
             t = match c {
-                Some((c, dc)) => (t.0 + c * b, t.1 + c * bs, t.2 + dc * b),
+                // P_δ = 0 here: T_δ / c'(δ) = B.
+                Some(c) => (t.0 + c * b, t.1 + c * bs, b),
                 None => (t.0 + b, t.1 + bs, t.2),
             };
         }
         t
+    }
+
+    /// The factor D(δ) every term's T_δ shares (see [`GseSum::partials`]) at a point.
+    fn delta_factor(&self, delta: f64) -> f64 {
+        match self.factor_at(delta) {
+            Some((_, dc)) => dc,
+            None => 1.0 / (delta * delta),
+        }
     }
 
     /// The bump factor c(δ), c'(δ) at a point (`None`: c = 1): the same for every term, so
@@ -404,11 +426,8 @@ impl GseSum {
                 let r = (s / delta).min(1.0);
                 let (f, df) = self.f_at(r);
                 let sm1 = s - 1.0;
-                (
-                    f * sm1,
-                    df * sm1 / delta + f,
-                    -df * sm1 * s / (delta * delta),
-                )
+                // P_δ·δ² (see `partials`).
+                (f * sm1, df * sm1 / delta + f, -df * sm1 * s)
             }
         }
     }
@@ -422,13 +441,14 @@ impl GseSum {
                 (h, dh, R::cst(0.0))
             }
             _ => {
-                let (inv, inv_sq) = (R::splat(sh.inv), R::splat(sh.inv_sq));
+                let inv = R::splat(sh.inv);
                 let r = (s * inv).clamp(0.0, 1.0);
                 let (f, df) = self.f_range(r);
                 let sm1 = s.add_f(-1.0);
                 let dfs = df * sm1;
                 let ps = dfs * inv + f;
-                let pd = R::cst(0.0) - dfs * s * inv_sq;
+                // P_δ·δ² (see `partials`): negated exactly.
+                let pd = (dfs * s).neg();
                 (f * sm1, ps, pd)
             }
         }
@@ -475,7 +495,12 @@ impl GseSum {
             dd.add_lanes(&td.lo, &td.hi, live);
         }
         let (f, mut df, dd) = (f.total(), df.total(), dd.total().interval(n));
-        df.add(W::new(dd.lo(), dd.hi()).mul(ddelta).span());
+        // Σ T_δ = D(δ)·Σ u_i (see `partials`).
+        let factor = match sh.c {
+            Some((_, dc)) => dc,
+            None => sh.inv_sq,
+        };
+        df.add(W::new(dd.lo(), dd.hi()).mul(factor).mul(ddelta).span());
         Enclosure {
             f: f.interval(n),
             df: df.interval(n + 1),
@@ -488,13 +513,7 @@ impl GseSum {
     fn term_range<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> Partials<R> {
         let p = self.part_range(s, sh);
         let g = self.ripple.map(|rp| Self::g_range(rp, s));
-        Self::partials(
-            phi,
-            s,
-            p,
-            sh.c.map(|(c, dc)| (R::splat(c), R::splat(dc))),
-            g,
-        )
+        Self::partials(phi, s, p, sh.c.map(|(c, _)| R::splat(c)), g)
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.
@@ -514,7 +533,7 @@ impl GseSum {
                 (delta, far) = (s, i);
             }
         }
-        let c = self.factor_at(delta);
+        let c = self.factor_at(delta).map(|(c, _)| c);
         let (mut v, mut grad, mut dd) = (0.0, DVec3::ZERO, 0.0);
         for i in 0..n {
             let (r, s, gs) = self.points.point(i, x);
@@ -526,7 +545,7 @@ impl GseSum {
             dd += td;
         }
         let (r, _, gs) = self.points.point(far, x);
-        (v, grad + r * (dd * gs))
+        (v, grad + r * (dd * self.delta_factor(delta) * gs))
     }
 
     /// The sum and its derivative at `t` along `ray` (plain f64).
