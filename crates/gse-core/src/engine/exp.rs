@@ -117,39 +117,16 @@ pub fn exp_bounds(x: f64, rel: f64) -> Span {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::dd::Dd;
     use crate::rng::SplitMix64;
-
-    /// A double-double: hi + lo with |lo| ≤ ½ ulp(hi). Error-free sums and products
-    /// (Knuth's two-sum; Dekker's product via the exact `mul_add`).
-    #[derive(Clone, Copy)]
-    struct Dd(f64, f64);
-
-    impl Dd {
-        fn add(self, o: Dd) -> Dd {
-            let s = self.0 + o.0;
-            let v = s - self.0;
-            let e = (self.0 - (s - v)) + (o.0 - v) + self.1 + o.1;
-            let h = s + e;
-            Dd(h, e - (h - s))
-        }
-        fn mul(self, o: Dd) -> Dd {
-            let p = self.0 * o.0;
-            let e = self.0.mul_add(o.0, -p) + (self.0 * o.1 + self.1 * o.0);
-            let h = p + e;
-            Dd(h, e - (h - p))
-        }
-        fn scale(self, c: f64) -> Dd {
-            self.mul(Dd(c, 0.0))
-        }
-    }
 
     /// e^x in double-double, independently of [`exp`]: x − k·ln 2 with ln 2 to 106 bits, the
     /// Taylor series to 40 terms (far past convergence for |r| ≤ ½), scaled by 2^k (exact).
     fn exp_dd(x: f64) -> Dd {
         const LN2: Dd = Dd(std::f64::consts::LN_2, 2.319_046_813_846_299_6e-17);
         let k = (x / std::f64::consts::LN_2).round();
-        let r = Dd(x, 0.0).add(LN2.scale(-k));
-        let (mut sum, mut term) = (Dd(1.0, 0.0), Dd(1.0, 0.0));
+        let r = Dd::from(x).add(LN2.scale(-k));
+        let (mut sum, mut term) = (Dd::from(1.0), Dd::from(1.0));
         for i in 1..40 {
             term = term.mul(r).scale(1.0 / f64::from(i));
             // 1/i rounded: the error shrinks with each term's size (≤ 40u relative in all).
@@ -161,7 +138,7 @@ mod tests {
 
     /// The error of `y` against the reference, relative to `y`.
     fn rel_error(y: f64, z: Dd) -> f64 {
-        ((y - z.0) - z.1).abs() / y
+        z.distance(y) / y
     }
 
     /// Arguments where the error is likeliest: the reduction's ends r = ±ln 2 / 2 for every k,
@@ -205,9 +182,14 @@ mod tests {
         for x in arguments() {
             let z = exp_dd(x);
             let (lo, hi) = exp_bounds(x, 0.0);
-            // lo ≤ z and z ≤ hi, z = z.0 + z.1 exactly.
-            assert!((lo - z.0) - z.1 <= 0.0, "lo {lo} above e^{x}");
-            assert!((hi - z.0) - z.1 >= 0.0, "hi {hi} below e^{x}");
+            assert!(z.within(lo, hi), "[{lo}, {hi}] misses e^{x}");
+            // The bounds are at least the proven error wide on each side: the measured error
+            // (≈ 1.5u) is far inside, so only this sees a widening that dropped EXP_REL.
+            let y = exp(x);
+            assert!(
+                y - lo >= EXP_REL * y && hi - y >= EXP_REL * y,
+                "{x}: [{lo}, {hi}]"
+            );
         }
     }
 
@@ -222,7 +204,7 @@ mod tests {
             for x_star in [x * (1.0 - rel), x * (1.0 + rel)] {
                 // x* itself is rounded: e^{fl(x*)} ≈ e^{x*} within |x|u, inside 1.5·rel·|x|.
                 let z = exp_dd(x_star);
-                assert!((lo - z.0) - z.1 <= 0.0 && (hi - z.0) - z.1 >= 0.0, "{x}");
+                assert!(z.within(lo, hi), "{x}");
             }
         }
     }

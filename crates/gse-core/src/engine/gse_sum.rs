@@ -23,10 +23,18 @@
 //! ranges (enclosures) over the same code.
 //!
 //! Rounding: distances as in [`TermSum`](super::TermSum); every arithmetic operation on ranges
-//! one ulp outward ([`W`]); exp, sin and cos through [`wide::exp`] and [`sin_cos`] (libm
-//! widened by `LIBM_ULPS`, measured, not proven); the ripple's phase ω s + θ, ω = 2π d / λ, within
-//! 4u(|ω s| + |θ|) (2π, the quotient, the product and the sum, each one rounding), widened by
-//! 8u of that; the sum as in [`TermSum`](super::TermSum).
+//! one ulp outward ([`W`]); exp, sin and cos through [`wide::exp`] and [`sin_cos`], the engine's
+//! own with proven bounds ([`super::exp`]: 5u relative; [`super::trig`]: 5u absolute); the
+//! ripple's phase ω s + θ, ω = 2π d / λ, within 4u(|ω s| + |θ|) (2π, the quotient, the product
+//! and the sum, each one rounding), widened by 8u of that; the sum as in
+//! [`TermSum`](super::TermSum).
+//!
+//! **Lanes.** The terms run [`LANES`] at a time: the argument ranges (with each term's bounds at
+//! the segment's ends, for δ's slope) from [`TermSum::segment_args_ends`](super::TermSum), the
+//! factors and partials through [`WL`] — the same code as for one term, over the [`Range`]
+//! trait that [`W`] and [`WL`] both implement, so the lanes give the one-term bits (held by the
+//! tests) — into per-lane running sums. The factor every term's T_δ shares (1/δ², or c'(δ)) is
+//! multiplied once, after the sum.
 
 // Lane loops index several arrays by the lane, on purpose: each becomes one vector operation.
 #![allow(clippy::needless_range_loop)]

@@ -26,9 +26,14 @@
 //! The term loops run [`LANES`] terms at a time in branch-free code the compiler vectorises,
 //! compiled twice — for the baseline CPU and for AVX2, chosen at run time (`simd.rs`, the one
 //! `unsafe` call in the workspace) — and computing the same bits either way.
+//! The two-argument terms run in lanes too (`wide_lanes.rs`), with the engine's own e^x, sin and
+//! cos ([`exp`], [`trig`]): plain f64 with proven error bounds, where libm's calls would keep
+//! the lanes scalar and rest on a measured bound.
 //! [`RootFn::reference`] is the independent second opinion: F itself in the generic
 //! `Dual<Interval>` enclosure, sharing no code with the engine.
 
+#[cfg(test)]
+mod dd;
 pub mod exp;
 mod gse_sum;
 pub mod shape;

@@ -12,18 +12,22 @@
 //! monotone. Rounding is bounded per shape below; the bounds are held by the conformance suite
 //! (`tests/engine_conformance.rs`) against interval arithmetic at the dangerous arguments.
 //!
-//! **Rounding.** u = 2⁻⁵³; L = [`LIBM_ULPS`] bounds libm's exp and expm1 — *by measurement*
-//! (`gse-interval`'s `libm_margin` test), not by proof: glibc documents its errors, it does not
-//! prove them, and no well-kept crate offers a correctly rounded exp for f64 on stable Rust.
+//! **Rounding.** u = 2⁻⁵³. e^x is the engine's own ([`super::exp`]: within 5u relative,
+//! *proven*, and vectorised with the lanes); L = [`LIBM_ULPS`] bounds libm's expm1 — *by
+//! measurement* (`gse-interval`'s `libm_margin` test), not by proof: glibc documents its errors,
+//! it does not prove them, and no well-kept crate offers a correctly rounded f64 expm1 on
+//! stable Rust. expm1 is only Blinn's complement 1 − h_j, one term an enclosure.
 //! - `Linear`: fl(s − 1) is one rounding, one ulp outward.
 //! - `InversePower`: see [`InversePower`]; derived in its docs, relative except near s*.
 //! - `BlinnTerm`: x = fl(B · fl(s − 1)) is within 2u|x|(1 + 2u) + 2⁻¹⁰⁷⁴ of B(s − 1) (two
-//!   roundings). e^x moves by the factor e^{±δ} under a change δ of x, and libm adds L ulps
-//!   (≤ 2Lu relative while normal, L·2⁻¹⁰⁷⁴ once subnormal). For −expm1(x) the change is
-//!   e^x·δ against |expm1(x)| ≥ |x|/(1 + |x|)·e^{min(x,0)}, which for δ = 3u|x| is at most
-//!   3u(1 + max(x, 0)) relative. Both are inside ε(x) = (4(1 + |x|) + 2L + 4)u relative plus
-//!   (L + 2)·2⁻¹⁰⁷⁴ absolute, applied to each bound, then one ulp outward for the widening's own
-//!   rounding. h' = B·h is one more rounding, one ulp outward.
+//!   roundings). e^x moves by the factor e^{±δ} under a change δ of x: [`super::exp::exp_bounds`]
+//!   takes that argument error and adds its own 5u (the absolute 2⁻¹⁰⁷⁴ moves e^x by a relative
+//!   2⁻¹⁰⁷⁴, inside its room). For −expm1(x) the change is e^x·δ against
+//!   |expm1(x)| ≥ |x|/(1 + |x|)·e^{min(x,0)}, which for δ = 3u|x| is at most 3u(1 + max(x, 0))
+//!   relative; libm adds L ulps (≤ 2Lu relative while normal, L·2⁻¹⁰⁷⁴ once subnormal): inside
+//!   ε(x) = (4(1 + |x|) + 2L + 4)u relative plus (L + 2)·2⁻¹⁰⁷⁴ absolute, applied to each
+//!   bound, then one ulp outward for the widening's own rounding. h' = B·h is one more
+//!   rounding, one ulp outward.
 //! - `WyvillTerm`: with q exact, (1 − q) is one rounding (exact for q ≥ ½), its square two,
 //!   9 − 4q one (4q is exact, and 9 − 4q ≥ 5 cannot cancel), the product and the division by 9
 //!   one each: C within 7u relative; C' = (1 − q)(12q − 22)/9 within 6u (12q − 22 ∈ [−22, −10]
@@ -513,43 +517,8 @@ mod tests {
     //! reference inside the bound there, dropping any widening makes these fail.
 
     use super::*;
+    use crate::engine::dd::Dd;
     use gse_interval::{Interval, Real};
-
-    /// A double-double: hi + lo with |lo| ≤ ulp(hi)/2, about 106 bits.
-    #[derive(Clone, Copy, Debug)]
-    struct Dd(f64, f64);
-
-    impl Dd {
-        fn from(x: f64) -> Dd {
-            Dd(x, 0.0)
-        }
-        fn add(self, o: Dd) -> Dd {
-            let s = self.0 + o.0;
-            let bb = s - self.0;
-            let e = (self.0 - (s - bb)) + (o.0 - bb) + self.1 + o.1;
-            let h = s + e;
-            Dd(h, e - (h - s))
-        }
-        fn mul(self, o: Dd) -> Dd {
-            let p = self.0 * o.0;
-            let e = self.0.mul_add(o.0, -p) + (self.0 * o.1 + self.1 * o.0);
-            let h = p + e;
-            Dd(h, e - (h - p))
-        }
-        fn recip(self) -> Dd {
-            // One Newton step from the f64 reciprocal: r (2 − x r).
-            let r = Dd::from(1.0 / self.0);
-            let two = Dd::from(2.0);
-            let xr = self.mul(r);
-            r.mul(two.add(Dd(-xr.0, -xr.1)))
-        }
-        fn powi(self, n: i32) -> Dd {
-            (0..n).fold(Dd::from(1.0), |acc, _| acc.mul(self))
-        }
-        fn value(self) -> f64 {
-            self.0 + self.1
-        }
-    }
 
     /// h and h' of `inverse-power` with integer k in double-double.
     fn inverse_power_dd(k: i32, s: f64) -> (f64, f64) {
@@ -568,7 +537,7 @@ mod tests {
 
     /// Whether the double-double `x` lies in [lo, hi], without rounding it to f64 first.
     fn holds_dd((lo, hi): Span, x: Dd) -> bool {
-        (lo - x.0 <= x.1) && (hi - x.0 >= x.1)
+        x.within(lo, hi)
     }
 
     fn holds_interval((lo, hi): Span, x: Interval) -> bool {

@@ -7,10 +7,13 @@
 //! [`widest`] checks the CPU at each call (a cached flag) and runs the code compiled for AVX2
 //! only where the CPU has it.
 //!
-//! Not AVX-512: tried on the 2-core Xeon that has it, with four lanes the AVX-512 copy was
-//! slower than the AVX2 one (exponential, 64 terms: 2.9 → 3.8 µs); with eight lanes it was
-//! faster on 64 terms (1.9 µs) but the bundled scenes' models have 1–9 points, whose padding
-//! to eight lanes made their renders slower (`fig5-bumps` 0.99 → 1.6 CPU s).
+//! Not AVX-512 (measured on the 2-core Xeon that has it). With four lanes its copy was slower
+//! than AVX2's (exponential, 64 terms: 2.9 → 3.8 µs). With eight lanes (one AVX-512 register)
+//! the 64-term enclosures were much faster (exponential 3.0 → 1.8 µs, gaussian 3.4 → 2.2 µs,
+//! inverse-power + ripple 4.7 → 2.4 µs), but the bundled scenes' models have 1–9 points, and
+//! padded to eight lanes their renders were slower: `fig5-bumps` took 1.27 CPU s against 1.05
+//! for the version before (four lanes: 0.95 against 1.08), `default` 0.31 against 0.26. A lane
+//! count chosen per model, when it is built, would take both.
 //!
 //! Both versions compute the same bits: the engine uses only IEEE operations that are
 //! correctly rounded whatever the instruction (+, −, ×, ÷, √, comparisons, min and max of

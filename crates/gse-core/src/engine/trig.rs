@@ -1,5 +1,5 @@
 //! The engine's sin and cos: plain f64 operations with a *proven* error bound, which vectorise
-//! (the ripple bump's factor, [`super::wide::sin_cos`]).
+//! (the ripple bump's factor, over ranges in `wide::sin_cos`).
 //!
 //! As with [`super::exp`]: libm's sin and cos are calls the vector loops cannot inline, with
 //! errors bounded only by measurement; these are a few dozen flops, the same bits in every
@@ -119,30 +119,8 @@ pub fn sin_cos_bounds(x: f64) -> (Span, Span) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::dd::Dd;
     use crate::rng::SplitMix64;
-
-    /// A double-double, as in the exp tests.
-    #[derive(Clone, Copy)]
-    struct Dd(f64, f64);
-
-    impl Dd {
-        fn add(self, o: Dd) -> Dd {
-            let s = self.0 + o.0;
-            let v = s - self.0;
-            let e = (self.0 - (s - v)) + (o.0 - v) + self.1 + o.1;
-            let h = s + e;
-            Dd(h, e - (h - s))
-        }
-        fn mul(self, o: Dd) -> Dd {
-            let p = self.0 * o.0;
-            let e = self.0.mul_add(o.0, -p) + (self.0 * o.1 + self.1 * o.0);
-            let h = p + e;
-            Dd(h, e - (h - p))
-        }
-        fn neg(self) -> Dd {
-            Dd(-self.0, -self.1)
-        }
-    }
 
     /// sin x and cos x in double-double, independently of [`sin_cos`]: x − kπ/2 with π/2 to
     /// 159 bits (three doubles), the Taylor series to 30 terms.
@@ -152,12 +130,12 @@ mod tests {
         const B: f64 = 6.123_233_995_736_766e-17;
         const C: f64 = -1.497_384_904_859_169_7e-33;
         let k = (x / A).round();
-        let r = Dd(x, 0.0)
-            .add(Dd(A, 0.0).mul(Dd(-k, 0.0)))
-            .add(Dd(B, 0.0).mul(Dd(-k, 0.0)))
-            .add(Dd(C * -k, 0.0));
-        let (mut s, mut c) = (Dd(0.0, 0.0), Dd(0.0, 0.0));
-        let mut term = Dd(1.0, 0.0);
+        let r = Dd::from(x)
+            .add(Dd::from(A).scale(-k))
+            .add(Dd::from(B).scale(-k))
+            .add(Dd::from(C * -k));
+        let (mut s, mut c) = (Dd::from(0.0), Dd::from(0.0));
+        let mut term = Dd::from(1.0);
         for i in 0..30 {
             // term = r^i / i!
             if i % 2 == 0 {
@@ -165,7 +143,7 @@ mod tests {
             } else {
                 s = s.add(if i % 4 == 1 { term } else { term.neg() });
             }
-            term = term.mul(r).mul(Dd(1.0 / f64::from(i + 1), 0.0));
+            term = term.mul(r).scale(1.0 / f64::from(i + 1));
         }
         match (k as i64).rem_euclid(4) {
             0 => (s, c),
@@ -173,10 +151,6 @@ mod tests {
             2 => (s.neg(), c.neg()),
             _ => (c.neg(), s),
         }
-    }
-
-    fn err(y: f64, z: Dd) -> f64 {
-        ((y - z.0) - z.1).abs()
     }
 
     /// Arguments where the error is likeliest: next to multiples of π/4 (the reduction's ends
@@ -208,7 +182,7 @@ mod tests {
         for x in arguments() {
             let (s, c) = sin_cos(x);
             let (zs, zc) = sin_cos_dd(x);
-            let e = err(s, zs).max(err(c, zc));
+            let e = zs.distance(s).max(zc.distance(c));
             if e > worst.0 {
                 worst = (e, x);
             }
@@ -222,14 +196,15 @@ mod tests {
         for x in arguments() {
             let ((s_lo, s_hi), (c_lo, c_hi)) = sin_cos_bounds(x);
             let (zs, zc) = sin_cos_dd(x);
-            assert!(
-                (s_lo - zs.0) - zs.1 <= 0.0 && (s_hi - zs.0) - zs.1 >= 0.0,
-                "sin {x}"
-            );
-            assert!(
-                (c_lo - zc.0) - zc.1 <= 0.0 && (c_hi - zc.0) - zc.1 >= 0.0,
-                "cos {x}"
-            );
+            assert!(zs.within(s_lo, s_hi), "sin {x}");
+            assert!(zc.within(c_lo, c_hi), "cos {x}");
+            // At least the proven error wide on each side (short of ±1): the measured error
+            // is far inside, so only this sees a widening that dropped TRIG_ABS.
+            let (s, c) = sin_cos(x);
+            for (lo, hi, y) in [(s_lo, s_hi, s), (c_lo, c_hi, c)] {
+                assert!(lo == -1.0 || y - lo >= TRIG_ABS, "{x}: {lo} for {y}");
+                assert!(hi == 1.0 || hi - y >= TRIG_ABS, "{x}: {hi} for {y}");
+            }
         }
     }
 }
