@@ -165,7 +165,7 @@ pub fn widen_by(x: f64, rel: f64, abs: f64, up: bool) -> f64 {
 /// +∞ as f64::MAX when moving down, −∞ as −f64::MAX when moving up; anything else (NaN too)
 /// as it is.
 #[inline(always)]
-fn finite_side(x: f64, up: bool) -> f64 {
+pub(crate) fn finite_side(x: f64, up: bool) -> f64 {
     if up {
         if x < -f64::MAX { -f64::MAX } else { x }
     } else if x > f64::MAX {

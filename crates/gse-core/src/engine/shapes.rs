@@ -33,7 +33,7 @@
 //!   one each: C within 7u relative; C' = (1 − q)(12q − 22)/9 within 6u (12q − 22 ∈ [−22, −10]
 //!   cannot cancel). Both are widened by 8u relative and 2⁻¹⁰⁷⁴ absolute, then one ulp.
 
-use super::shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape, widen, widen_by};
+use super::shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape, finite_side, widen, widen_by};
 use gse_interval::LIBM_ULPS;
 
 /// The unit roundoff, 2⁻⁵³.
@@ -186,16 +186,25 @@ impl InversePower {
     }
 
     /// [`TermShape::ranges`] over lanes, with the powers (s^-k, s^(−k−1)) from 1/s by `pow`.
+    /// Written as short loops, one step each (h and h' at the ends, then the hull), which the
+    /// compiler unrolls and vectorises; one loop around all of it stayed scalar.
     #[inline(always)]
     fn lanes_with(&self, lo: &Lanes, hi: &Lanes, pow: impl Fn(f64) -> (f64, f64)) -> LaneRanges {
-        let h_dh = |s: f64| {
-            let (p, q) = pow(1.0 / s);
-            (p * (s - 1.0), self.dh_from(q, s))
+        // h, h' and h''s absolute error at each lane's s.
+        let at = |s: &Lanes| {
+            let (mut h, mut dh, mut err) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+            for l in 0..LANES {
+                let (p, q) = pow(1.0 / s[l]);
+                h[l] = p * (s[l] - 1.0);
+                (dh[l], err[l]) = self.dh_from(q, s[l]);
+            }
+            (h, dh, err)
         };
+        let ((ha, da, ea), (hb, db, eb)) = (at(lo), at(hi));
         let mut out = LaneRanges::default();
         for l in 0..LANES {
             let (lo, hi) = (lo[l], hi[l]);
-            let ((ha, (da, ea)), (hb, (db, eb))) = (h_dh(lo), h_dh(hi));
+            let (ha, da, ea, hb, db, eb) = (ha[l], da[l], ea[l], hb[l], db[l], eb[l]);
             let peak = lo < self.peak && self.peak < hi;
             let trough = lo < self.trough && self.trough < hi;
             let h_max = if peak { self.h_peak } else { ha.max(hb) };
@@ -217,19 +226,19 @@ impl InversePower {
     /// x widened down by the relative term error and an absolute error `abs`. `term_err` is
     /// twice the derived relative error and `abs` 1.5 times the derived absolute one, so the
     /// widening's own two roundings (each ≤ u of numbers at most |x| + abs) are inside the
-    /// slack; an infinite bound goes through [`widen`].
-    /// (Both sides are computed and one chosen, without a branch, so that lanes vectorise.)
+    /// slack; an infinite bound on the unsafe side is first brought back to the largest finite
+    /// number, as in [`widen`] (a select against a constant, so that lanes vectorise).
     #[inline(always)]
     fn down(&self, x: f64, abs: f64) -> f64 {
-        let y = x - self.term_err * x.abs() - abs;
-        if x.is_finite() { y } else { widen(x, false) }
+        let x = finite_side(x, false);
+        x - self.term_err * x.abs() - abs
     }
 
     /// x widened up likewise.
     #[inline(always)]
     fn up(&self, x: f64, abs: f64) -> f64 {
-        let y = x + self.term_err * x.abs() + abs;
-        if x.is_finite() { y } else { widen(x, true) }
+        let x = finite_side(x, true);
+        x + self.term_err * x.abs() + abs
     }
 }
 
