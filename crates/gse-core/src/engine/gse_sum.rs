@@ -336,7 +336,7 @@ impl GseSum {
                 // r / σ with 1/σ rounded: one more ulp each way (a sum with 0 is exact, so
                 // adding 0 is `rounded`'s one-ulp move alone).
                 let q = r.mul_f(1.0 / sigma).add_f(0.0);
-                let f = (R::cst(0.0) - q.sqr()).exp();
+                let f = q.sqr().neg().exp();
                 (f, q.mul_f(-2.0 / sigma) * f)
             }
             _ => (R::cst(1.0), R::cst(0.0)),
@@ -722,11 +722,6 @@ mod tests {
         out
     }
 
-    fn same(a: W, b: W) -> bool {
-        let eq = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x == 0.0 && y == 0.0);
-        eq(a.lo, b.lo) && eq(a.hi, b.hi)
-    }
-
     /// The lanes' T, T_s, T_δ are the one-term code's bits, lane by lane, over argument
     /// ranges from points to wide, through 0 and out to ∞, for every part and the ripple.
     #[test]
@@ -754,7 +749,9 @@ mod tests {
                 for l in 0..LANES {
                     let (v1, ts1, td1) = sum.term_range(phi[l], s[l], &sh);
                     assert!(
-                        same(v.lane(l), v1) && same(ts.lane(l), ts1) && same(td.lane(l), td1),
+                        W::same_bits(v.lane(l), v1)
+                            && W::same_bits(ts.lane(l), ts1)
+                            && W::same_bits(td.lane(l), td1),
                         "{m:?} lane {l} over {:?}: {:?} ≠ {:?}",
                         s[l],
                         (v.lane(l), ts.lane(l), td.lane(l)),

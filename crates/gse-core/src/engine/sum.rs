@@ -722,6 +722,12 @@ impl<S: TermShape> TermSum<S> {
             f.add(c);
             df.add(product_range(dc, r.slope));
         }
+        self.enclosure(f, df)
+    }
+
+    /// The natural enclosure from the sums of the n terms and the offset (or complement).
+    #[inline(always)]
+    fn enclosure(&self, f: Acc, df: Acc) -> Enclosure {
         let n = self.len() + 1;
         Enclosure {
             f: f.interval(n),
@@ -742,12 +748,7 @@ impl<S: TermShape> TermSum<S> {
         }
         let (mut f, df) = (f.total(), df.total());
         f.add((self.offset, self.offset));
-        let n = self.len() + 1;
-        Enclosure {
-            f: f.interval(n),
-            df: df.interval(n),
-            ends: None,
-        }
+        self.enclosure(f, df)
     }
 
     /// h and h' over chunk `c`'s argument ranges, or the tail past the cut-off. Each step is
@@ -796,7 +797,7 @@ impl<S: TermShape> TermSum<S> {
         let lanes = |op: &dyn Fn(usize) -> f64| -> L { std::array::from_fn(op) };
         let ws: L = self.weights[base..base + LANES].try_into().unwrap();
         let (d, nan) = product_lanes(r, chunk);
-        let v = LaneSpan {
+        let mut v = LaneSpan {
             lo: lanes(&|l| select(ws[l] >= 0.0, ws[l] * r.h_lo[l], ws[l] * r.h_hi[l])),
             hi: lanes(&|l| select(ws[l] >= 0.0, ws[l] * r.h_hi[l], ws[l] * r.h_lo[l])),
         };
@@ -814,19 +815,12 @@ impl<S: TermShape> TermSum<S> {
         }
         // The padding lanes of the last chunk, and the term held back, count for nothing.
         let live = self.n - base;
-        match skip {
-            Some(j) if (base..base + LANES).contains(&j) => {
-                let (mut v, mut d) = (v, d);
-                v.set(j - base, (0.0, 0.0));
-                d.set(j - base, (0.0, 0.0));
-                f.add(&v, live);
-                df.add(&d, live);
-            }
-            _ => {
-                f.add(&v, live);
-                df.add(&d, live);
-            }
+        if let Some(j) = skip.filter(|j| (base..base + LANES).contains(j)) {
+            v.set(j - base, (0.0, 0.0));
+            d.set(j - base, (0.0, 0.0));
         }
+        f.add(&v, live);
+        df.add(&d, live);
     }
 
     /// The value's enclosures from each term's argument bounds `arg(i)` at N places; each

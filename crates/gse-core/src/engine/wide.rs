@@ -261,6 +261,16 @@ pub fn sin_cos_wide(x: W) -> (W, W) {
 }
 
 #[cfg(test)]
+impl W {
+    /// The same bounds, bit for bit (a zero's sign aside): for the tests that hold the lanes to
+    /// the one-term code.
+    pub(crate) fn same_bits(a: W, b: W) -> bool {
+        let eq = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x == 0.0 && y == 0.0);
+        eq(a.lo, b.lo) && eq(a.hi, b.hi)
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 

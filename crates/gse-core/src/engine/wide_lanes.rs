@@ -246,11 +246,6 @@ mod tests {
         }
     }
 
-    fn same(a: W, b: W) -> bool {
-        let eq = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x == 0.0 && y == 0.0);
-        eq(a.lo, b.lo) && eq(a.hi, b.hi)
-    }
-
     #[test]
     fn every_operation_is_w_lane_by_lane() {
         let mut rng = SplitMix64::new(31);
@@ -275,7 +270,7 @@ mod tests {
                 ];
                 for (got, want, op) in checks {
                     assert!(
-                        same(got, want),
+                        W::same_bits(got, want),
                         "{op} of {:?}, {:?}: {got:?} ≠ {want:?}",
                         x[l],
                         y[l]
