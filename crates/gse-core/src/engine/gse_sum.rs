@@ -86,14 +86,14 @@ impl Num for W {
     }
 }
 
-impl Num for WL {
-    type Factor = Lanes;
+impl<const N: usize> Num for WL<N> {
+    type Factor = [f64; N];
     #[inline(always)]
-    fn cst(x: f64) -> WL {
+    fn cst(x: f64) -> Self {
         WL::splat(W::point(x))
     }
     #[inline(always)]
-    fn scale(self, c: Lanes) -> WL {
+    fn scale(self, c: [f64; N]) -> Self {
         self.mul_lanes_f(&c)
     }
 }
@@ -152,47 +152,58 @@ impl Range for W {
     }
 }
 
-impl Range for WL {
+impl<const N: usize> Range for WL<N> {
     #[inline(always)]
-    fn splat(w: W) -> WL {
+    fn splat(w: W) -> Self {
         WL::splat(w)
     }
     #[inline(always)]
-    fn add_f(self, c: f64) -> WL {
+    fn add_f(self, c: f64) -> Self {
         WL::add_f(self, c)
     }
     #[inline(always)]
-    fn mul_f(self, c: f64) -> WL {
+    fn mul_f(self, c: f64) -> Self {
         WL::mul_f(self, c)
     }
     #[inline(always)]
-    fn sqr(self) -> WL {
+    fn sqr(self) -> Self {
         WL::sqr(self)
     }
     #[inline(always)]
-    fn clamp(self, lo: f64, hi: f64) -> WL {
+    fn clamp(self, lo: f64, hi: f64) -> Self {
         WL::clamp(self, lo, hi)
     }
     #[inline(always)]
-    fn grow(self, rel: f64, abs: f64) -> WL {
+    fn grow(self, rel: f64, abs: f64) -> Self {
         WL::grow(self, rel, abs)
     }
     #[inline(always)]
-    fn neg(self) -> WL {
+    fn neg(self) -> Self {
         WL::new(self.hi.map(|x| -x), self.lo.map(|x| -x))
     }
     #[inline(always)]
-    fn exp(self) -> WL {
+    fn exp(self) -> Self {
         WL::exp(self)
     }
     #[inline(always)]
-    fn sin_cos(self) -> (WL, WL) {
+    fn sin_cos(self) -> (Self, Self) {
         WL::sin_cos(self)
     }
     #[inline(always)]
-    fn inverse_power(self, shape: &InversePower) -> (WL, WL) {
-        let r = shape.ranges_lanes(&[(); LANES], &self.lo, &self.hi);
-        (WL::new(r.h_lo, r.h_hi), WL::new(r.dh_lo, r.dh_hi))
+    fn inverse_power(self, shape: &InversePower) -> (Self, Self) {
+        // [`LANES`] at a time, the shape's lane code.
+        let (mut h, mut dh) = (self, self);
+        for c in 0..N / LANES {
+            let part =
+                |x: &[f64; N]| -> Lanes { x[c * LANES..(c + 1) * LANES].try_into().unwrap() };
+            let r = shape.ranges_lanes(&[(); LANES], &part(&self.lo), &part(&self.hi));
+            let at = c * LANES..(c + 1) * LANES;
+            h.lo[at.clone()].copy_from_slice(&r.h_lo);
+            h.hi[at.clone()].copy_from_slice(&r.h_hi);
+            dh.lo[at.clone()].copy_from_slice(&r.dh_lo);
+            dh.hi[at].copy_from_slice(&r.dh_hi);
+        }
+        (WL::new(h.lo, h.hi), WL::new(dh.lo, dh.hi))
     }
 }
 
@@ -222,7 +233,28 @@ macro_rules! range_ops {
     };
 }
 range_ops!(W);
-range_ops!(WL);
+
+impl<const N: usize> Add for WL<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        WL::add(self, o)
+    }
+}
+impl<const N: usize> Sub for WL<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        WL::sub(self, o)
+    }
+}
+impl<const N: usize> Mul for WL<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        WL::mul(self, o)
+    }
+}
 
 /// The shape part of a term.
 #[derive(Clone, Debug, PartialEq)]
@@ -306,6 +338,16 @@ impl GseSum {
             part,
             ripple,
         })
+    }
+
+    /// How many gravity points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
     }
 
     /// f(r) and f'(r) at a point.
@@ -467,6 +509,13 @@ impl GseSum {
     /// needs them.
     #[inline(always)]
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        self.enclose_in::<LANES>(ray, t)
+    }
+
+    /// [`GseSum::enclose`] with the terms N at a time (a multiple of [`LANES`]): eight where
+    /// the CPU has AVX-512 and the model more than four points (see `simd.rs`).
+    #[inline(always)]
+    pub(super) fn enclose_in<const N: usize>(&self, ray: &Ray, t: Interval) -> Enclosure {
         thread_local! {
             static ARGS: Cell<(Vec<ArgLanes>, Vec<EndLanes>)> =
                 const { Cell::new((Vec::new(), Vec::new())) };
@@ -475,29 +524,46 @@ impl GseSum {
         // Taken out and put back, so that the loops inline into vector code (`super::simd`).
         let (mut args, mut ends) = ARGS.take();
         self.points.segment_args_ends(&seg, &mut args, &mut ends);
-        let natural = self.natural(&args, &ends);
+        let natural = self.natural::<N>(&args, &ends);
         ARGS.set((args, ends));
         tighten(self, ray, t, natural)
     }
 
-    /// The natural enclosure from every term's argument range, [`LANES`] terms at a time into
-    /// as many running sums (their order is free: the rounding bound holds for any order).
+    /// The natural enclosure from every term's argument range, N terms at a time (N / LANES
+    /// chunks of the argument ranges side by side; past the end the last chunk again, whose
+    /// lanes count for nothing) into as many running sums (their order is free: the rounding
+    /// bound holds for any order).
     ///
     /// S' = Σ T_s,i s_i' + (Σ T_δ,i) δ': the δ-partials are summed before their one product
     /// with δ' (each is exact for every t, so the regrouping is too, and it does not multiply
     /// each term's range by δ''s separately).
     #[inline(always)]
-    fn natural(&self, args: &[ArgLanes], ends: &[EndLanes]) -> Enclosure {
+    fn natural<const N: usize>(&self, args: &[ArgLanes], ends: &[EndLanes]) -> Enclosure {
         let n = self.points.len();
         let (delta, ddelta) = max_distance(args, ends);
         let sh = self.shared(delta);
-        let (mut f, mut df, mut dd) = (LaneAcc::default(), LaneAcc::default(), LaneAcc::default());
-        for (c, a) in args.iter().enumerate() {
-            let s = WL::new(a.lo, a.hi);
-            let (v, ts, td) = self.term_range(self.points.weight_lanes(c), s, &sh);
-            let ds = ts * WL::new(a.slope_lo, a.slope_hi);
-            // The padding lanes of the last chunk count for nothing.
-            let live = n - c * LANES;
+        let (mut f, mut df, mut dd) = (
+            LaneAcc::<N>::default(),
+            LaneAcc::<N>::default(),
+            LaneAcc::<N>::default(),
+        );
+        let per = N / LANES;
+        for k in 0..args.len().div_ceil(per) {
+            // Chunks k·per.. side by side, the last one repeated past the end.
+            let side = |part: &dyn Fn(usize) -> Lanes| -> [f64; N] {
+                let mut out = [0.0; N];
+                for c in 0..per {
+                    let chunk = (k * per + c).min(args.len() - 1);
+                    out[c * LANES..(c + 1) * LANES].copy_from_slice(&part(chunk));
+                }
+                out
+            };
+            let s = WL::new(side(&|c| args[c].lo), side(&|c| args[c].hi));
+            let phi = side(&|c| self.points.weight_lanes(c));
+            let (v, ts, td) = self.term_range(phi, s, &sh);
+            let ds = ts * WL::new(side(&|c| args[c].slope_lo), side(&|c| args[c].slope_hi));
+            // The padding lanes count for nothing.
+            let live = n - k * N;
             f.add_lanes(&v.lo, &v.hi, live);
             df.add_lanes(&ds.lo, &ds.hi, live);
             dd.add_lanes(&td.lo, &td.hi, live);
@@ -722,7 +788,8 @@ mod tests {
         out
     }
 
-    /// The lanes' T, T_s, T_δ are the one-term code's bits, lane by lane, over argument
+    /// The lanes' T, T_s, T_δ (eight lanes and four) are the one-term code's bits, lane by
+    /// lane, over argument
     /// ranges from points to wide, through 0 and out to ∞, for every part and the ripple.
     #[test]
     fn lane_term_ranges_are_the_one_term_bits() {
@@ -742,11 +809,23 @@ mod tests {
                     };
                     W::new(lo, hi)
                 };
-                let s: [W; LANES] = std::array::from_fn(|_| arg());
-                let phi: Lanes = std::array::from_fn(|_| rng.range(-1.0, 2.0));
+                let s: [W; 2 * LANES] = std::array::from_fn(|_| arg());
+                let phi: [f64; 2 * LANES] = std::array::from_fn(|_| rng.range(-1.0, 2.0));
                 let lanes = WL::new(s.map(|w| w.lo), s.map(|w| w.hi));
                 let (v, ts, td) = sum.term_range(phi, lanes, &sh);
+                // Four lanes, the first half.
+                let half = |x: &[f64; 2 * LANES]| -> Lanes { x[..LANES].try_into().unwrap() };
+                let four = WL::new(half(&lanes.lo), half(&lanes.hi));
+                let (v4, ts4, td4) = sum.term_range(half(&phi), four, &sh);
                 for l in 0..LANES {
+                    assert!(
+                        W::same_bits(v4.lane(l), v.lane(l))
+                            && W::same_bits(ts4.lane(l), ts.lane(l))
+                            && W::same_bits(td4.lane(l), td.lane(l)),
+                        "four lanes against eight, lane {l}"
+                    );
+                }
+                for l in 0..2 * LANES {
                     let (v1, ts1, td1) = sum.term_range(phi[l], s[l], &sh);
                     assert!(
                         W::same_bits(v.lane(l), v1)
@@ -777,12 +856,18 @@ mod tests {
                 let c = eye.length() * rng.range(0.6, 1.4);
                 let half = scale * 10f64.powf(rng.range(-5.0, 0.0));
                 let t = Interval::new(c - half, c + half).unwrap();
-                let builds = super::super::simd::every_build(
+                let four = super::super::simd::every_build(
                     #[inline(always)]
                     || sum.enclose(&ray, t),
                 );
-                for wide in &builds[1..] {
-                    assert_eq!(format!("{wide:?}"), format!("{:?}", builds[0]), "{m:?}");
+                let eight = super::super::simd::every_build(
+                    #[inline(always)]
+                    || sum.enclose_in::<{ 2 * LANES }>(&ray, t),
+                );
+                for builds in [four, eight] {
+                    for wide in &builds[1..] {
+                        assert_eq!(format!("{wide:?}"), format!("{:?}", builds[0]), "{m:?}");
+                    }
                 }
             }
         }

@@ -24,8 +24,9 @@
 //! know nothing of the engine; the engine reads them.
 //!
 //! The term loops run [`LANES`] terms at a time in branch-free code the compiler vectorises,
-//! compiled twice — for the baseline CPU and for AVX2, chosen at run time (`simd.rs`, the one
-//! `unsafe` call in the workspace) — and computing the same bits either way.
+//! compiled for the baseline CPU, for AVX2 and (the two-argument terms of models of more than
+//! four points, eight at a time) for AVX-512, chosen at run time (`simd.rs`, the workspace's
+//! only `unsafe` calls, each after its CPU check) — and computing the same bits every way.
 //! The two-argument terms run in lanes too (`wide_lanes.rs`), with the engine's own e^x, sin and
 //! cos ([`exp`], [`trig`]): plain f64 with proven error bounds, where libm's calls would keep
 //! the lanes scalar and rest on a measured bound.
@@ -168,6 +169,12 @@ impl RootFn {
             Kind::Wyvill(s) => simd::widest(
                 #[inline(always)]
                 || s.enclose(ray, t),
+            ),
+            // More than one chunk: eight lanes, on every CPU (so that the bits do not depend on
+            // it), compiled for AVX-512 where there is one (`simd.rs`).
+            Kind::Gse(s) if s.len() > LANES => simd::avx512_copy(
+                #[inline(always)]
+                || s.enclose_in::<{ 2 * LANES }>(ray, t),
             ),
             Kind::Gse(s) => simd::widest(
                 #[inline(always)]

@@ -7,18 +7,26 @@
 //! [`widest`] checks the CPU at each call (a cached flag) and runs the code compiled for AVX2
 //! only where the CPU has it.
 //!
-//! Not AVX-512 (measured on the 2-core Xeon that has it). With four lanes its copy was slower
-//! than AVX2's (exponential, 64 terms: 2.9 → 3.8 µs). With eight lanes (one AVX-512 register)
-//! the 64-term enclosures were much faster (exponential 3.0 → 1.8 µs, gaussian 3.4 → 2.2 µs,
-//! inverse-power + ripple 4.7 → 2.4 µs), but the bundled scenes' models have 1–9 points, and
-//! padded to eight lanes their renders were slower: `fig5-bumps` took 1.27 CPU s against 1.05
-//! for the version before (four lanes: 0.95 against 1.08), `default` 0.31 against 0.26. A lane
-//! count chosen per model, when it is built, would take both.
+//! AVX-512 for the two-argument terms of larger models. `GseSum` (exponential, gaussian, every
+//! bump) runs a model of more than four points eight lanes at a time on *every* CPU — so that
+//! its bits do not depend on the machine — and [`avx512_copy`] compiles that for AVX-512 where
+//! the CPU has it (eight f64 a register, 32 registers for a chunk's many ranges). Measured on
+//! the 2-core Xeon that has it, 64 terms, four lanes (AVX2) → eight (AVX-512), µs, two runs:
+//! exponential 2.87 → 2.32–2.93, gaussian 3.42 → 2.11–3.07, inverse-power + ripple 4.59 →
+//! 2.64–3.60 (the machine is shared, and the wide copy's times varied most). Without AVX-512 the
+//! eight lanes take two AVX2 registers an operation, a few percent more instructions (callgrind:
+//! exponential 276 → 288 a term) and about the same time.
 //!
-//! Both versions compute the same bits: the engine uses only IEEE operations that are
+//! Not everywhere: with four lanes the AVX-512 copy was slower than AVX2's (exponential, 64
+//! terms: 2.9 → 3.8 µs), and eight lanes for every family and model made the renders of the
+//! bundled scenes, whose models have 1–9 points, slower (`fig5-bumps` 1.27 CPU s against 1.05
+//! for the version before, where four lanes take 0.95 against 1.08). Models of at most four
+//! points keep four lanes and AVX2.
+//!
+//! Every copy computes the same bits: the engine uses only IEEE operations that are
 //! correctly rounded whatever the instruction (+, −, ×, ÷, √, comparisons, min and max of
 //! non-NaN numbers) and never asks the compiler to fuse or reorder them, so an image and its
-//! counters do not depend on the machine (the tests run both and compare).
+//! counters do not depend on the machine (the tests run every copy the CPU can and compare).
 
 /// Runs `f`, compiled with AVX2 when the CPU has it. `f` is inlined into the AVX2 copy, so
 /// everything it inlines is compiled for AVX2 too.
@@ -30,6 +38,39 @@ pub(super) fn widest<R>(f: impl FnOnce() -> R) -> R {
         // SAFETY: `avx2` only needs the CPU to have AVX2, which was checked just above.
         return unsafe { avx2(f) };
     }
+    f()
+}
+
+/// Whether the CPU has the AVX-512 subsets [`avx512_copy`] is compiled for (a cached check).
+#[inline(always)]
+pub(super) fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// Runs `f` compiled with AVX-512 where [`has_avx512`], else as [`widest`] does.
+#[inline(always)]
+pub(super) fn avx512_copy<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx512() {
+        #[allow(unsafe_code)]
+        // SAFETY: `avx512` needs AVX-512 F, DQ and VL (and the AVX2 they imply), checked by
+        // `has_avx512` just above.
+        return unsafe { avx512(f) };
+    }
+    widest(f)
+}
+
+/// `f()` compiled with AVX-512.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
+fn avx512<R>(f: impl FnOnce() -> R) -> R {
     f()
 }
 
@@ -46,10 +87,17 @@ fn avx2<R>(f: impl FnOnce() -> R) -> R {
 pub(super) fn every_build<R>(f: impl Fn() -> R) -> Vec<R> {
     let mut out = vec![f()];
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: checked just above.
-        out.push(unsafe { avx2(&f) });
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            #[allow(unsafe_code)]
+            // SAFETY: checked just above.
+            out.push(unsafe { avx2(&f) });
+        }
+        if has_avx512() {
+            #[allow(unsafe_code)]
+            // SAFETY: checked just above.
+            out.push(unsafe { avx512(&f) });
+        }
     }
     out
 }

@@ -257,12 +257,21 @@ impl LaneSpan {
     }
 }
 
-/// [`LANES`] running sums ([`Acc`]), one array per field.
-#[derive(Default)]
-pub(super) struct LaneAcc {
-    lo: L,
-    hi: L,
-    mag: L,
+/// N running sums ([`Acc`], by default [`LANES`]), one array per field.
+pub(super) struct LaneAcc<const N: usize = LANES> {
+    lo: [f64; N],
+    hi: [f64; N],
+    mag: [f64; N],
+}
+
+impl<const N: usize> Default for LaneAcc<N> {
+    fn default() -> Self {
+        LaneAcc {
+            lo: [0.0; N],
+            hi: [0.0; N],
+            mag: [0.0; N],
+        }
+    }
 }
 
 impl LaneAcc {
@@ -271,12 +280,14 @@ impl LaneAcc {
     fn add(&mut self, x: &LaneSpan, live: usize) {
         self.add_lanes(&x.lo, &x.hi, live);
     }
+}
 
+impl<const N: usize> LaneAcc<N> {
     /// Adds the first `live` lanes of the ranges [lo, hi].
     #[inline(always)]
-    pub(super) fn add_lanes(&mut self, lo: &L, hi: &L, live: usize) {
-        if live >= LANES {
-            for l in 0..LANES {
+    pub(super) fn add_lanes(&mut self, lo: &[f64; N], hi: &[f64; N], live: usize) {
+        if live >= N {
+            for l in 0..N {
                 self.lo[l] += lo[l];
                 self.hi[l] += hi[l];
                 self.mag[l] += finite_mag(lo[l], hi[l]);

@@ -10,24 +10,24 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::exp::exp_bounds;
-use super::shape::{LANES, Lanes as L, widen};
+use super::shape::{LANES, widen};
 use super::wide::{self, W};
 
-/// [`LANES`] ranges [lo, hi], one array per bound. Never NaN, as [`W`].
+/// N ranges [lo, hi] (by default [`LANES`]), one array per bound. Never NaN, as [`W`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WL {
+pub struct WL<const N: usize = LANES> {
     /// The lower bounds.
-    pub lo: L,
+    pub lo: [f64; N],
     /// The upper bounds.
-    pub hi: L,
+    pub hi: [f64; N],
 }
 
 /// One value per lane. A plain loop over a filled array, which the compiler unrolls and turns
 /// into vector operations; `std::array::from_fn` around a large body is not always inlined.
 #[inline(always)]
-fn lanes(f: impl Fn(usize) -> f64) -> L {
-    let mut out = [0.0; LANES];
-    for l in 0..LANES {
+fn lanes<const N: usize>(f: impl Fn(usize) -> f64) -> [f64; N] {
+    let mut out = [0.0; N];
+    for l in 0..N {
         out[l] = f(l);
     }
     out
@@ -39,23 +39,23 @@ fn select(c: bool, x: f64, y: f64) -> f64 {
     if c { x } else { y }
 }
 
-impl WL {
+impl<const N: usize> WL<N> {
     /// [lo, hi] lane by lane as [`W::new`] makes them: the whole line where a bound is NaN or
     /// lo > hi (exactly where lo ≤ hi fails).
     #[inline(always)]
-    pub fn new(lo: L, hi: L) -> WL {
-        WL {
-            lo: lanes(|l| select(lo[l] <= hi[l], lo[l], f64::NEG_INFINITY)),
-            hi: lanes(|l| select(lo[l] <= hi[l], hi[l], f64::INFINITY)),
+    pub fn new(lo: [f64; N], hi: [f64; N]) -> Self {
+        Self {
+            lo: lanes::<N>(|l| select(lo[l] <= hi[l], lo[l], f64::NEG_INFINITY)),
+            hi: lanes::<N>(|l| select(lo[l] <= hi[l], hi[l], f64::INFINITY)),
         }
     }
 
     /// `w` in every lane.
     #[inline(always)]
-    pub fn splat(w: W) -> WL {
-        WL {
-            lo: [w.lo; LANES],
-            hi: [w.hi; LANES],
+    pub fn splat(w: W) -> Self {
+        Self {
+            lo: [w.lo; N],
+            hi: [w.hi; N],
         }
     }
 
@@ -70,91 +70,97 @@ impl WL {
 
     /// Lane by lane through `f` (the slow paths).
     #[inline(always)]
-    fn each(f: impl Fn(usize) -> W) -> WL {
-        let w: [W; LANES] = std::array::from_fn(f);
-        WL {
-            lo: lanes(|l| w[l].lo),
-            hi: lanes(|l| w[l].hi),
+    fn each(f: impl Fn(usize) -> W) -> Self {
+        let w: [W; N] = std::array::from_fn(f);
+        Self {
+            lo: lanes::<N>(|l| w[l].lo),
+            hi: lanes::<N>(|l| w[l].hi),
         }
     }
 
     /// Rounded bounds moved one ulp outward ([`W`]'s `rounded`).
     #[inline(always)]
-    fn rounded(lo: L, hi: L) -> WL {
-        WL::new(
-            lanes(|l| widen(lo[l], false)),
-            lanes(|l| widen(hi[l], true)),
+    fn rounded(lo: [f64; N], hi: [f64; N]) -> Self {
+        Self::new(
+            lanes::<N>(|l| widen(lo[l], false)),
+            lanes::<N>(|l| widen(hi[l], true)),
         )
     }
 
     /// self + o.
     #[inline(always)]
-    pub fn add(self, o: WL) -> WL {
-        WL::rounded(
-            lanes(|l| self.lo[l] + o.lo[l]),
-            lanes(|l| self.hi[l] + o.hi[l]),
+    pub fn add(self, o: Self) -> Self {
+        Self::rounded(
+            lanes::<N>(|l| self.lo[l] + o.lo[l]),
+            lanes::<N>(|l| self.hi[l] + o.hi[l]),
         )
     }
 
     /// self − o.
     #[inline(always)]
-    pub fn sub(self, o: WL) -> WL {
-        WL::rounded(
-            lanes(|l| self.lo[l] - o.hi[l]),
-            lanes(|l| self.hi[l] - o.lo[l]),
+    pub fn sub(self, o: Self) -> Self {
+        Self::rounded(
+            lanes::<N>(|l| self.lo[l] - o.hi[l]),
+            lanes::<N>(|l| self.hi[l] - o.lo[l]),
         )
     }
 
     /// self + c for an exact c.
     #[inline(always)]
-    pub fn add_f(self, c: f64) -> WL {
-        WL::rounded(lanes(|l| self.lo[l] + c), lanes(|l| self.hi[l] + c))
+    pub fn add_f(self, c: f64) -> Self {
+        Self::rounded(
+            lanes::<N>(|l| self.lo[l] + c),
+            lanes::<N>(|l| self.hi[l] + c),
+        )
     }
 
     /// self · c for an exact c, the same in every lane.
     #[inline(always)]
-    pub fn mul_f(self, c: f64) -> WL {
-        self.mul_lanes_f(&[c; LANES])
+    pub fn mul_f(self, c: f64) -> Self {
+        self.mul_lanes_f(&[c; N])
     }
 
     /// self · c_l lane by lane, for exact c_l.
     #[inline(always)]
-    pub fn mul_lanes_f(self, c: &L) -> WL {
-        let (a, b) = (lanes(|l| self.lo[l] * c[l]), lanes(|l| self.hi[l] * c[l]));
-        WL::rounded(
-            lanes(|l| select(c[l] >= 0.0, a[l], b[l])),
-            lanes(|l| select(c[l] >= 0.0, b[l], a[l])),
+    pub fn mul_lanes_f(self, c: &[f64; N]) -> Self {
+        let (a, b) = (
+            lanes::<N>(|l| self.lo[l] * c[l]),
+            lanes::<N>(|l| self.hi[l] * c[l]),
+        );
+        Self::rounded(
+            lanes::<N>(|l| select(c[l] >= 0.0, a[l], b[l])),
+            lanes::<N>(|l| select(c[l] >= 0.0, b[l], a[l])),
         )
     }
 
     /// self · o from the four corner products; where a lane meets 0 · ∞, the chunk goes
     /// through [`W::mul`].
     #[inline(always)]
-    pub fn mul(self, o: WL) -> WL {
-        let p1 = lanes(|l| self.lo[l] * o.lo[l]);
-        let p2 = lanes(|l| self.lo[l] * o.hi[l]);
-        let p3 = lanes(|l| self.hi[l] * o.lo[l]);
-        let p4 = lanes(|l| self.hi[l] * o.hi[l]);
+    pub fn mul(self, o: Self) -> Self {
+        let p1 = lanes::<N>(|l| self.lo[l] * o.lo[l]);
+        let p2 = lanes::<N>(|l| self.lo[l] * o.hi[l]);
+        let p3 = lanes::<N>(|l| self.hi[l] * o.lo[l]);
+        let p4 = lanes::<N>(|l| self.hi[l] * o.hi[l]);
         let mut nan = false;
-        for l in 0..LANES {
+        for l in 0..N {
             nan |= (p1[l] + p2[l] + p3[l] + p4[l]).is_nan();
         }
         if nan {
-            return WL::each(|l| self.lane(l).mul(o.lane(l)));
+            return Self::each(|l| self.lane(l).mul(o.lane(l)));
         }
         let min = |x: f64, y: f64| select(x < y, x, y);
         let max = |x: f64, y: f64| select(x > y, x, y);
-        WL::rounded(
-            lanes(|l| min(min(p1[l], p2[l]), min(p3[l], p4[l]))),
-            lanes(|l| max(max(p1[l], p2[l]), max(p3[l], p4[l]))),
+        Self::rounded(
+            lanes::<N>(|l| min(min(p1[l], p2[l]), min(p3[l], p4[l]))),
+            lanes::<N>(|l| max(max(p1[l], p2[l]), max(p3[l], p4[l]))),
         )
     }
 
     /// self², which is ≥ 0.
     #[inline(always)]
-    pub fn sqr(self) -> WL {
-        let mut out = WL::splat(W::point(0.0));
-        for l in 0..LANES {
+    pub fn sqr(self) -> Self {
+        let mut out = Self::splat(W::point(0.0));
+        for l in 0..N {
             let (lo, hi) = (self.lo[l], self.hi[l]);
             let (a, b) = (lo * lo, hi * hi);
             let straddles = lo <= 0.0 && hi >= 0.0;
@@ -170,46 +176,52 @@ impl WL {
 
     /// self ∩ [lo, hi], as [`W::clamp`].
     #[inline(always)]
-    pub fn clamp(self, lo: f64, hi: f64) -> WL {
-        let (a, b) = (lanes(|l| self.lo[l].max(lo)), lanes(|l| self.hi[l].min(hi)));
+    pub fn clamp(self, lo: f64, hi: f64) -> Self {
+        let (a, b) = (
+            lanes::<N>(|l| self.lo[l].max(lo)),
+            lanes::<N>(|l| self.hi[l].min(hi)),
+        );
         let bound = W::new(lo, hi);
-        WL {
-            lo: lanes(|l| select(a[l] <= b[l], a[l], bound.lo)),
-            hi: lanes(|l| select(a[l] <= b[l], b[l], bound.hi)),
+        Self {
+            lo: lanes::<N>(|l| select(a[l] <= b[l], a[l], bound.lo)),
+            hi: lanes::<N>(|l| select(a[l] <= b[l], b[l], bound.hi)),
         }
     }
 
     /// [lo − e, hi + e] with e = rel·(max(|lo|, |hi|) + abs): a widening for an error bounded
     /// by the magnitudes (the ripple's phase).
     #[inline(always)]
-    pub fn grow(self, rel: f64, abs: f64) -> WL {
-        let e = lanes(|l| rel * (self.lo[l].abs().max(self.hi[l].abs()) + abs));
-        WL::new(lanes(|l| self.lo[l] - e[l]), lanes(|l| self.hi[l] + e[l]))
+    pub fn grow(self, rel: f64, abs: f64) -> Self {
+        let e = lanes::<N>(|l| rel * (self.lo[l].abs().max(self.hi[l].abs()) + abs));
+        Self::new(
+            lanes::<N>(|l| self.lo[l] - e[l]),
+            lanes::<N>(|l| self.hi[l] + e[l]),
+        )
     }
 
     /// e^self ([`wide::exp`]'s bounds, vectorised).
     #[inline(always)]
-    pub fn exp(self) -> WL {
-        WL::new(
-            lanes(|l| exp_bounds(self.lo[l], 0.0).0),
-            lanes(|l| exp_bounds(self.hi[l], 0.0).1),
+    pub fn exp(self) -> Self {
+        Self::new(
+            lanes::<N>(|l| exp_bounds(self.lo[l], 0.0).0),
+            lanes::<N>(|l| exp_bounds(self.hi[l], 0.0).1),
         )
     }
 
     /// sin and cos over each lane ([`wide::sin_cos`]): the ends' case in lanes, and the rare
     /// wide lane through the scalar wide case.
     #[inline(always)]
-    pub fn sin_cos(self) -> (WL, WL) {
-        let (mut sin, mut cos) = (WL::splat(W::point(0.0)), WL::splat(W::point(0.0)));
+    pub fn sin_cos(self) -> (Self, Self) {
+        let (mut sin, mut cos) = (Self::splat(W::point(0.0)), Self::splat(W::point(0.0)));
         let mut wide = false;
-        for l in 0..LANES {
+        for l in 0..N {
             let (s, c, w) = wide::sin_cos_ends(self.lo[l], self.hi[l]);
             (sin.lo[l], sin.hi[l]) = s;
             (cos.lo[l], cos.hi[l]) = c;
             wide |= w;
         }
         if wide {
-            for l in 0..LANES {
+            for l in 0..N {
                 if wide::sin_cos_ends(self.lo[l], self.hi[l]).2 {
                     let (s, c) = wide::sin_cos_wide(self.lane(l));
                     (sin.lo[l], sin.hi[l]) = (s.lo, s.hi);
@@ -252,8 +264,8 @@ mod tests {
         for _ in 0..20_000 {
             let x: [W; LANES] = std::array::from_fn(|_| pick(&mut rng));
             let y: [W; LANES] = std::array::from_fn(|_| pick(&mut rng));
-            let c: L = std::array::from_fn(|_| pick(&mut rng).lo.clamp(-1e300, 1e300));
-            let (xl, yl) = (WL::each(|l| x[l]), WL::each(|l| y[l]));
+            let c: [f64; LANES] = std::array::from_fn(|_| pick(&mut rng).lo.clamp(-1e300, 1e300));
+            let (xl, yl): (WL, WL) = (WL::each(|l| x[l]), WL::each(|l| y[l]));
             let (s, cs) = (xl.sin_cos(), (xl.exp(), xl.sqr()));
             for l in 0..LANES {
                 let checks = [
