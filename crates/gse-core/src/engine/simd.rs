@@ -11,8 +11,8 @@
 //! bump) runs a model of more than four points eight lanes at a time on *every* CPU — so that
 //! its bits do not depend on the machine — and [`avx512_copy`] compiles that for AVX-512 where
 //! the CPU has it (eight f64 a register, 32 registers for a chunk's many ranges). Measured on
-//! the 2-core Xeon that has it, 64 terms, four lanes (AVX2) → eight (AVX-512), µs, two runs:
-//! exponential 2.87 → 2.32–2.93, gaussian 3.42 → 2.11–3.07, inverse-power + ripple 4.59 →
+//! the 2-core Xeon that has it, 64 terms, four lanes (AVX2) → eight (AVX-512), µs, three runs:
+//! exponential 2.87 → 1.92–2.93, gaussian 3.42 → 2.11–3.07, inverse-power + ripple 4.59 →
 //! 2.64–3.60 (the machine is shared, and the wide copy's times varied most). Without AVX-512 the
 //! eight lanes take two AVX2 registers an operation, a few percent more instructions (callgrind:
 //! exponential 276 → 288 a term) and about the same time.
