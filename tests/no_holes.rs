@@ -180,3 +180,57 @@ fn shell_bounds_halve_the_searched_length_on_the_default_scene() {
     );
     assert!(after <= 0.5 * before, "{after} vs {before}");
 }
+
+/// The bundled scenes' two-argument models have at most four points, so none takes the engine's
+/// eight-lane path (models of more than four points, `gse_core`'s `simd.rs`): `grid64`'s 64
+/// points as `exponential` (A = −30, so that each point's blob stands out of its neighbours'
+/// sum), plain and with a ripple, against the certified reference, and the plain one against
+/// the independent truth.
+#[test]
+fn two_argument_models_of_many_points_match_the_reference() {
+    use gse_core::{AnyField, BumpFn, GseModel, Ripple, ShapeFamily, ShapeFn};
+    let (_, grid) = bundled_scenes()
+        .into_iter()
+        .find(|(name, _)| name == "grid64")
+        .expect("grid64.toml");
+    let AnyField::Gse(m) = &grid.objects[0].field else {
+        panic!("grid64 is a GSE model");
+    };
+    let ripple = BumpFn::Ripple(Ripple::new(0.0005, 0.3, 0.0).unwrap());
+    let mut failures = Vec::new();
+    // The ripple, unweighted by f, puts islands all through the extent: every ray hits, and
+    // the reference subdivides each densely, so that case is compared at fewer pixels.
+    for (label, bump, width) in [
+        ("exponential", BumpFn::None, 32),
+        ("exponential ripple", ripple, 20),
+    ] {
+        let mut scene = grid.clone();
+        let shape = ShapeFn::new(ShapeFamily::Exponential, -30.0).unwrap();
+        let model = GseModel::new(m.points().to_vec(), m.size(), shape, bump).unwrap();
+        scene.objects[0].field = AnyField::Gse(model);
+        let start = std::time::Instant::now();
+        let reference =
+            render(&scene, small(&scene, width, SolverKind::Reference, false)).hit_mask();
+        let interval = render(&scene, small(&scene, width, SolverKind::Interval, false)).hit_mask();
+        let wrong = mismatches(&interval, &reference);
+        let hits = reference.iter().filter(|h| **h).count();
+        println!(
+            "{label:<20} {:>6} px {hits:>6} hits   interval {wrong:>4} wrong ({:.1} s)",
+            reference.len(),
+            start.elapsed().as_secs_f64()
+        );
+        assert!(hits > 0, "{label}: the model is in view");
+        if wrong != 0 {
+            failures.push(format!("{label}: {wrong} pixels differ from the reference"));
+        }
+        if let Some(regions) = independent_regions(&scene) {
+            let options = small(&scene, 16, SolverKind::Interval, false);
+            let v = judge(&scene, options.width, options.height, &regions);
+            println!("{label:<20} against the truth: {v:?}");
+            if !v.clean() {
+                failures.push(format!("{label}: {v:?}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
