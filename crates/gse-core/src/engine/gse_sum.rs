@@ -134,11 +134,10 @@ impl Range for W {
         W::clamp(self, lo, hi)
     }
     fn grow(self, rel: f64, abs: f64) -> W {
-        let e = rel * (self.lo.abs().max(self.hi.abs()) + abs);
-        W::new(self.lo - e, self.hi + e)
+        W::grow(self, rel, abs)
     }
     fn neg(self) -> W {
-        W::new(-self.hi, -self.lo)
+        W::neg(self)
     }
     fn exp(self) -> W {
         wide::exp(self)
@@ -179,7 +178,7 @@ impl<const N: usize> Range for WL<N> {
     }
     #[inline(always)]
     fn neg(self) -> Self {
-        WL::new(self.hi.map(|x| -x), self.lo.map(|x| -x))
+        WL::neg(self)
     }
     #[inline(always)]
     fn exp(self) -> Self {
@@ -207,32 +206,24 @@ impl<const N: usize> Range for WL<N> {
     }
 }
 
-macro_rules! range_ops {
-    ($t:ty) => {
-        impl Add for $t {
-            type Output = $t;
-            #[inline(always)]
-            fn add(self, o: $t) -> $t {
-                <$t>::add(self, o)
-            }
-        }
-        impl Sub for $t {
-            type Output = $t;
-            #[inline(always)]
-            fn sub(self, o: $t) -> $t {
-                <$t>::sub(self, o)
-            }
-        }
-        impl Mul for $t {
-            type Output = $t;
-            #[inline(always)]
-            fn mul(self, o: $t) -> $t {
-                <$t>::mul(self, o)
-            }
-        }
-    };
+impl Add for W {
+    type Output = W;
+    fn add(self, o: W) -> W {
+        W::add(self, o)
+    }
 }
-range_ops!(W);
+impl Sub for W {
+    type Output = W;
+    fn sub(self, o: W) -> W {
+        W::sub(self, o)
+    }
+}
+impl Mul for W {
+    type Output = W;
+    fn mul(self, o: W) -> W {
+        W::mul(self, o)
+    }
+}
 
 impl<const N: usize> Add for WL<N> {
     type Output = Self;
@@ -291,9 +282,10 @@ pub struct GseSum {
 #[derive(Clone, Copy)]
 struct Shared {
     inv: W,
-    inv_sq: W,
-    /// c(δ) and c'(δ), or `None` where c = 1.
-    c: Option<(W, W)>,
+    /// c(δ), or `None` where c = 1.
+    c: Option<W>,
+    /// D(δ), the factor every term's T_δ shares (see [`GseSum::partials`]).
+    delta_factor: W,
 }
 
 /// The term's value and partials (T, T_s, T_δ).
@@ -447,21 +439,24 @@ impl GseSum {
         }
     }
 
-    /// What every term shares over a range of δ: 1/δ, 1/δ², and the bump factor c(δ) and c'(δ)
-    /// (δ^-k is decreasing in δ: by outward products of 1/δ).
+    /// What every term shares over a range of δ: 1/δ, the bump factor c(δ), and D(δ) — c'(δ)
+    /// where c ≠ 1, else 1/δ² (δ^-k is decreasing in δ: by outward products of 1/δ).
     fn shared(&self, delta: W) -> Shared {
         let inv = W::point(1.0).div(delta);
-        let c = match &self.part {
+        match &self.part {
             Part::InversePower(_, k) => {
                 let c = powi(inv, *k);
-                Some((c, c.mul(inv).mul_f(-f64::from(*k))))
+                Shared {
+                    inv,
+                    c: Some(c),
+                    delta_factor: c.mul(inv).mul_f(-f64::from(*k)),
+                }
             }
-            _ => None,
-        };
-        Shared {
-            inv,
-            inv_sq: inv.sqr(),
-            c,
+            _ => Shared {
+                inv,
+                c: None,
+                delta_factor: inv.sqr(),
+            },
         }
     }
 
@@ -512,8 +507,8 @@ impl GseSum {
         self.enclose_in::<LANES>(ray, t)
     }
 
-    /// [`GseSum::enclose`] with the terms N at a time (a multiple of [`LANES`]): eight where
-    /// the CPU has AVX-512 and the model more than four points (see `simd.rs`).
+    /// [`GseSum::enclose`] with the terms N at a time (a multiple of [`LANES`]): eight for a
+    /// model of more than four points, on every CPU (see `simd.rs`).
     #[inline(always)]
     pub(super) fn enclose_in<const N: usize>(&self, ray: &Ray, t: Interval) -> Enclosure {
         thread_local! {
@@ -570,11 +565,12 @@ impl GseSum {
         }
         let (f, mut df, dd) = (f.total(), df.total(), dd.total().interval(n));
         // Σ T_δ = D(δ)·Σ u_i (see `partials`).
-        let factor = match sh.c {
-            Some((_, dc)) => dc,
-            None => sh.inv_sq,
-        };
-        df.add(W::new(dd.lo(), dd.hi()).mul(factor).mul(ddelta).span());
+        df.add(
+            W::new(dd.lo(), dd.hi())
+                .mul(sh.delta_factor)
+                .mul(ddelta)
+                .span(),
+        );
         Enclosure {
             f: f.interval(n),
             df: df.interval(n + 1),
@@ -587,7 +583,7 @@ impl GseSum {
     fn term_range<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> Partials<R> {
         let p = self.part_range(s, sh);
         let g = self.ripple.map(|rp| Self::g_range(rp, s));
-        Self::partials(phi, s, p, sh.c.map(|(c, _)| R::splat(c)), g)
+        Self::partials(phi, s, p, sh.c.map(R::splat), g)
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.

@@ -12,8 +12,8 @@ use std::fmt::Debug;
 /// A range [lo, hi] of f64 bounds (either may be infinite), rounded outward by whoever built it.
 pub type Span = (f64, f64);
 
-/// How many terms the engine's vector loops take at once (four f64: one AVX2 register; see
-/// `simd.rs` for why not eight).
+/// How many terms the engine's vector loops take at once (four f64: one AVX2 register).
+/// `GseSum` takes two chunks at once for models of more than four points (see `simd.rs`).
 pub const LANES: usize = 4;
 
 /// One f64 per lane.

@@ -164,6 +164,20 @@ impl W {
         }
     }
 
+    /// −self, exact.
+    #[inline]
+    pub fn neg(self) -> W {
+        W::new(-self.hi, -self.lo)
+    }
+
+    /// [lo − e, hi + e] with e = rel·(max(|lo|, |hi|) + abs): a widening for an error bounded
+    /// by the magnitudes (the ripple's phase).
+    #[inline]
+    pub fn grow(self, rel: f64, abs: f64) -> W {
+        let e = rel * (self.lo.abs().max(self.hi.abs()) + abs);
+        W::new(self.lo - e, self.hi + e)
+    }
+
     /// self ∩ [lo, hi] (for facts the arithmetic cannot see, such as d_i / d_max ≤ 1); the
     /// bound itself when the intersection would be empty through rounding.
     #[inline]

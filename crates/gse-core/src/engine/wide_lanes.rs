@@ -188,8 +188,13 @@ impl<const N: usize> WL<N> {
         }
     }
 
-    /// [lo − e, hi + e] with e = rel·(max(|lo|, |hi|) + abs): a widening for an error bounded
-    /// by the magnitudes (the ripple's phase).
+    /// −self, exact ([`W::neg`]).
+    #[inline(always)]
+    pub fn neg(self) -> Self {
+        Self::new(self.hi.map(|x| -x), self.lo.map(|x| -x))
+    }
+
+    /// [`W::grow`].
     #[inline(always)]
     pub fn grow(self, rel: f64, abs: f64) -> Self {
         let e = lanes::<N>(|l| rel * (self.lo[l].abs().max(self.hi[l].abs()) + abs));
@@ -213,16 +218,16 @@ impl<const N: usize> WL<N> {
     #[inline(always)]
     pub fn sin_cos(self) -> (Self, Self) {
         let (mut sin, mut cos) = (Self::splat(W::point(0.0)), Self::splat(W::point(0.0)));
-        let mut wide = false;
+        let mut wide = [false; N];
         for l in 0..N {
             let (s, c, w) = wide::sin_cos_ends(self.lo[l], self.hi[l]);
             (sin.lo[l], sin.hi[l]) = s;
             (cos.lo[l], cos.hi[l]) = c;
-            wide |= w;
+            wide[l] = w;
         }
-        if wide {
+        if wide.contains(&true) {
             for l in 0..N {
-                if wide::sin_cos_ends(self.lo[l], self.hi[l]).2 {
+                if wide[l] {
                     let (s, c) = wide::sin_cos_wide(self.lane(l));
                     (sin.lo[l], sin.hi[l]) = (s.lo, s.hi);
                     (cos.lo[l], cos.hi[l]) = (c.lo, c.hi);
@@ -279,6 +284,13 @@ mod tests {
                     (xl.clamp(0.0, 1.0).lane(l), x[l].clamp(0.0, 1.0), "clamp"),
                     (cs.0.lane(l), wide::exp(x[l]), "exp"),
                     (s.0.lane(l), wide::sin_cos(x[l]).0, "sin"),
+                    (s.1.lane(l), wide::sin_cos(x[l]).1, "cos"),
+                    (xl.neg().lane(l), x[l].neg(), "neg"),
+                    (
+                        xl.grow(8e-16, c[1].abs()).lane(l),
+                        x[l].grow(8e-16, c[1].abs()),
+                        "grow",
+                    ),
                 ];
                 for (got, want, op) in checks {
                     assert!(
