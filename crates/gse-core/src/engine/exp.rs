@@ -33,7 +33,7 @@
 //! In all, |y − e^x| ≤ 4.19u·e^x ≤ 4.2u·|y|: [`EXP_REL`] = 5u holds it with room. Outside the
 //! range, [`exp_bounds`] gives [0, e^−708·(1 + ε)] below and [e^709·(1 − ε), +∞] above.
 
-use super::shape::{Span, widen_by};
+use super::shape::Span;
 
 /// The unit roundoff, 2⁻⁵³.
 const U: f64 = f64::EPSILON * 0.5;
@@ -94,20 +94,26 @@ pub fn exp(x: f64) -> f64 {
     p * scale
 }
 
-/// Bounds on e^{x*} for every exact x* within `rel`·|x| (plus 2⁻¹⁰⁷⁴) of x, `rel` ≥ 0 being
-/// the error of the argument itself: e^x moves by the factor e^{±δ} under a change δ of x, so
-/// the relative widening is [`EXP_REL`] + `rel`·|x|·(1 + ½) for `rel`·|x| ≤ ½ (e^δ − 1 ≤ 1.5δ
-/// there) — the caller passes the argument error it knows. [`widen_by`] adds its own
-/// roundings and 2⁻¹⁰⁷⁴. Outside [[`MIN_ARG`], [`MAX_ARG`]] the bound on the far side is 0 or
-/// +∞ (see the module docs).
+/// Bounds on e^{x*} for every exact x* within δ = `rel`·|x| of x, `rel` ≥ 0 being the error
+/// of the argument itself (the caller passes the one it knows), for δ ≤ 1/5. Outside
+/// [[`MIN_ARG`], [`MAX_ARG`]] the bound on the far side is 0 or +∞ (see the module docs).
+///
+/// **Proof.** With y = [`exp`]`(x)`, |y − e^x| ≤ 5u·y, and e^{±δ} within [1 − δ, 1 + 1.5δ], so
+/// y(1 − e) ≤ e^{x*} ≤ y(1 + e + 7.5uδ) for e = 5u + 1.5δ, computed as ẽ ≥ e(1 − u)³ (exact
+/// when `rel` = 0). The bounds are y·(1 ∓ t), one product each, with t = fl(fl(ẽ(1 + 8u)) + 4u)
+/// ≥ e(1 + 2u) + 3.9u and t < 0.31. y is normal (≥ e^−708 > 2⁻¹⁰²²) and so is y(1 − t), so each
+/// rounding is relative: fl(1 − t) ≤ 1 − t + u/2 (it lies in [½, 1)), and the lower bound is
+/// ≤ y(1 − e − 3.4u)(1 + u) < y(1 − e); fl(1 + t) ≥ 1 + t − u (in [1, 2)), and the upper is
+/// ≥ y(1 + e + 2.9u)(1 − u) > y(1 + e + 1.8u), which holds 7.5uδ for δ ≤ 0.24. The lower bound
+/// is > 0 (y > 0, 1 − t > 0).
 #[inline(always)]
 pub fn exp_bounds(x: f64, rel: f64) -> Span {
     let y = exp(x);
     let xc = if x < MIN_ARG { -MIN_ARG } else { x.abs() };
     let xc = if xc > MAX_ARG { MAX_ARG } else { xc };
     let e = EXP_REL + 1.5 * rel * xc;
-    let lo = widen_by(y, e, 0.0, false);
-    let hi = widen_by(y, e, 0.0, true);
+    let t = e * (1.0 + 8.0 * U) + 4.0 * U;
+    let (lo, hi) = (y * (1.0 - t), y * (1.0 + t));
     (
         if x < MIN_ARG { 0.0 } else { lo },
         if x > MAX_ARG { f64::INFINITY } else { hi },
@@ -183,6 +189,8 @@ mod tests {
             let z = exp_dd(x);
             let (lo, hi) = exp_bounds(x, 0.0);
             assert!(z.within(lo, hi), "[{lo}, {hi}] misses e^{x}");
+            // Products with f's range take two corners for a factor ≥ 0 (`W::mul_nonneg`).
+            assert!(lo >= 0.0, "{x}: {lo}");
             // The bounds are at least the proven error wide on each side: the measured error
             // (≈ 1.5u) is far inside, so only this sees a widening that dropped EXP_REL.
             let y = exp(x);

@@ -39,8 +39,7 @@
 // Lane loops index several arrays by the lane, on purpose: each becomes one vector operation.
 #![allow(clippy::needless_range_loop)]
 
-use super::shape::Span;
-use super::shape::{LANES, Lanes};
+use super::shape::{LANES, Lanes, Span, widen};
 use super::sum::{ArgLanes, EndLanes, LaneAcc, PointValues, RayPoints, Segment, tighten};
 use super::wide::{self, ENTIRE, W, sin_cos};
 use super::wide_lanes::WL;
@@ -64,6 +63,8 @@ trait Num: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> {
     fn cst(x: f64) -> Self;
     /// self · c for an exact c.
     fn scale(self, c: Self::Factor) -> Self;
+    /// self · o for an o ≥ 0 (over a range: [`W::mul_nonneg`], two corner products).
+    fn mul_nonneg(self, o: Self) -> Self;
 }
 
 impl Num for f64 {
@@ -74,6 +75,9 @@ impl Num for f64 {
     fn scale(self, c: f64) -> f64 {
         self * c
     }
+    fn mul_nonneg(self, o: f64) -> f64 {
+        self * o
+    }
 }
 
 impl Num for W {
@@ -83,6 +87,9 @@ impl Num for W {
     }
     fn scale(self, c: f64) -> W {
         self.mul_f(c)
+    }
+    fn mul_nonneg(self, o: W) -> W {
+        W::mul_nonneg(self, o)
     }
 }
 
@@ -95,6 +102,10 @@ impl<const N: usize> Num for WL<N> {
     #[inline(always)]
     fn scale(self, c: [f64; N]) -> Self {
         self.mul_lanes_f(&c)
+    }
+    #[inline(always)]
+    fn mul_nonneg(self, o: Self) -> Self {
+        WL::mul_nonneg(self, o)
     }
 }
 
@@ -358,7 +369,8 @@ impl GseSum {
         }
     }
 
-    /// f and f' over r ∈ [lo, hi] ⊆ [0, 1]: f decreasing, so [f(hi), f(lo)] exactly.
+    /// f and f' over r ∈ [lo, hi] ⊆ [0, 1]: f decreasing, so [f(hi), f(lo)] exactly. f's
+    /// bounds are ≥ 0 (e^x's are: [`super::exp::exp_bounds`]).
     #[inline(always)]
     fn f_range<R: Range>(&self, r: R) -> (R, R) {
         match self.part {
@@ -411,8 +423,8 @@ impl GseSum {
             let sm1 = s - N::cst(1.0);
             let (b, bs) = (g * sm1, dg * sm1 + g);
             t = match c {
-                // P_δ = 0 here: T_δ / c'(δ) = B.
-                Some(c) => (t.0 + c * b, t.1 + c * bs, b),
+                // P_δ = 0 here: T_δ / c'(δ) = B. c = δ^-k ≥ 0.
+                Some(c) => (t.0 + b.mul_nonneg(c), t.1 + bs.mul_nonneg(c), b),
                 None => (t.0 + b, t.1 + bs, t.2),
             };
         }
@@ -440,12 +452,15 @@ impl GseSum {
     }
 
     /// What every term shares over a range of δ: 1/δ, the bump factor c(δ), and D(δ) — c'(δ)
-    /// where c ≠ 1, else 1/δ² (δ^-k is decreasing in δ: by outward products of 1/δ).
+    /// where c ≠ 1, else 1/δ² (δ^-k is decreasing in δ: by outward products of 1/δ). 1/δ and
+    /// c are ⊆ [0, +∞], for the products that rely on it ([`W::mul_nonneg`]).
     fn shared(&self, delta: W) -> Shared {
-        let inv = W::point(1.0).div(delta);
+        let inv = recip_nonneg(delta);
         match &self.part {
             Part::InversePower(_, k) => {
+                // δ^-k > 0: a lower bound below 0 (an underflowed product moved down) is 0.
                 let c = powi(inv, *k);
+                let c = W::new(c.lo.max(0.0), c.hi);
                 Shared {
                     inv,
                     c: Some(c),
@@ -486,15 +501,16 @@ impl GseSum {
                 (h, dh, R::cst(0.0))
             }
             _ => {
+                // s ≥ 0 (a distance), 1/δ ≥ 0 and f ≥ 0: products with them take two corners.
                 let inv = R::splat(sh.inv);
-                let r = (s * inv).clamp(0.0, 1.0);
+                let r = s.mul_nonneg(inv).clamp(0.0, 1.0);
                 let (f, df) = self.f_range(r);
                 let sm1 = s.add_f(-1.0);
                 let dfs = df * sm1;
-                let ps = dfs * inv + f;
+                let ps = dfs.mul_nonneg(inv) + f;
                 // P_δ·δ² (see `partials`): negated exactly.
-                let pd = (dfs * s).neg();
-                (f * sm1, ps, pd)
+                let pd = dfs.mul_nonneg(s).neg();
+                (sm1.mul_nonneg(f), ps, pd)
             }
         }
     }
@@ -681,6 +697,19 @@ impl PointValues for GseSum {
 }
 
 /// x^k for an integer k ≥ 0, by outward products.
+/// 1/δ over a range of δ > 0 (a ratio of distances; any lower bound ≤ 0, or the whole line,
+/// stands for an unknown one): ⊆ [0, +∞], where 1/∞ moved down would fall below 0. Each bound
+/// is one rounded quotient moved one ulp outward.
+fn recip_nonneg(delta: W) -> W {
+    let lo = widen(1.0 / delta.hi, false).max(0.0);
+    let hi = if delta.lo > 0.0 {
+        widen(1.0 / delta.lo, true)
+    } else {
+        f64::INFINITY
+    };
+    W::new(lo, hi)
+}
+
 fn powi(x: W, k: i32) -> W {
     let (mut acc, mut base, mut e) = (W::point(1.0), x, k);
     while e > 0 {
@@ -748,6 +777,31 @@ mod tests {
     use super::*;
     use crate::model::{GravityPoint, Ripple as RippleBump, ShapeFn};
     use crate::rng::SplitMix64;
+
+    #[test]
+    fn the_reciprocal_of_delta_holds_directed_rounding_and_stays_non_negative() {
+        let mut rng = SplitMix64::new(41);
+        for _ in 0..20_000 {
+            let (a, b) = (
+                rng.next_f64() * 2f64.powf(rng.range(-30.0, 30.0)),
+                rng.next_f64() * 2f64.powf(rng.range(-30.0, 30.0)),
+            );
+            let (lo, hi) = (a.min(b), a.max(b));
+            let got = recip_nonneg(W::new(lo, hi));
+            if lo > 0.0 {
+                let want = Interval::ONE / Interval::new(lo, hi).unwrap();
+                assert!(got.lo <= want.lo() && want.hi() <= got.hi, "1/[{lo}, {hi}]");
+            }
+            assert!(got.lo >= 0.0);
+        }
+        // δ's bound 0 gives +∞ above, δ's bound +∞ gives 0 below (not 1/∞ moved below 0).
+        let inf = f64::INFINITY;
+        let r = recip_nonneg(W::new(0.0, 1.0));
+        assert!(r.lo > 0.0 && r.lo <= 1.0 && r.hi == inf, "{r:?}");
+        let r = recip_nonneg(W::new(2.0, inf));
+        assert!(r.lo == 0.0 && r.hi >= 0.5 && r.hi < 0.6, "{r:?}");
+        assert_eq!(recip_nonneg(ENTIRE), W::new(0.0, inf));
+    }
 
     /// A model of `n` points spread over `scale`, one in five weights negative, of each
     /// family the sum handles, with and without a ripple.

@@ -28,7 +28,7 @@
 //!
 //! In all, |ŝ − sin x| ≤ 3.51u and |ĉ − cos x| ≤ 3.94u: [`TRIG_ABS`] = 5u holds both with room.
 
-use super::shape::{Span, widen_by};
+use super::shape::Span;
 
 /// The unit roundoff, 2⁻⁵³.
 const U: f64 = f64::EPSILON * 0.5;
@@ -101,13 +101,18 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     )
 }
 
-/// Bounds on sin x and cos x for an exact x, |x| ≤ [`MAX_ARG`], within [−1, 1].
+/// The widening of [`sin_cos`]'s values: [`TRIG_ABS`] and the widening's own rounding. A
+/// value y has |y| ≤ 1 + 5u, so y ∓ E lies below 2 in size and rounds by at most u (half an
+/// ulp in [1, 2)): fl(y − E) ≤ y − TRIG_ABS once E ≥ TRIG_ABS + u, and likewise upward.
+const TRIG_WIDEN: f64 = TRIG_ABS + 2.0 * U;
+
+/// Bounds on sin x and cos x for an exact x, |x| ≤ [`MAX_ARG`], within [−1, 1]: one subtraction
+/// or addition a bound ([`TRIG_WIDEN`]).
 #[inline(always)]
 pub fn sin_cos_bounds(x: f64) -> (Span, Span) {
     let (s, c) = sin_cos(x);
     let bound = |y: f64| {
-        let lo = widen_by(y, 0.0, TRIG_ABS, false);
-        let hi = widen_by(y, 0.0, TRIG_ABS, true);
+        let (lo, hi) = (y - TRIG_WIDEN, y + TRIG_WIDEN);
         (
             if lo < -1.0 { -1.0 } else { lo },
             if hi > 1.0 { 1.0 } else { hi },

@@ -112,6 +112,22 @@ impl W {
         W::rounded(min(min(p1, p2), min(p3, p4)), max(max(p1, p2), max(p3, p4)))
     }
 
+    /// self · o where o ⊆ [0, +∞] (or o is the whole line, which gives the whole line): the
+    /// two corners the signs of self's bounds pick, so two products instead of four. Where no
+    /// product meets 0 · ∞ these are [`W::mul`]'s bits (rounding to nearest is monotone, so the
+    /// least rounded corner is the rounded least one); a 0 · ∞ gives the whole line (sound,
+    /// where [`W::mul`] takes it as 0).
+    ///
+    /// The factors it serves are non-negative by construction — distances, 1/δ, δ^-k, the
+    /// bounds of e^x — and each says so where it is made.
+    #[inline(always)]
+    pub fn mul_nonneg(self, o: W) -> W {
+        debug_assert!(o.lo >= 0.0 || o == ENTIRE, "{o:?} is not ⊆ [0, ∞]");
+        let lo = self.lo * if self.lo < 0.0 { o.hi } else { o.lo };
+        let hi = self.hi * if self.hi < 0.0 { o.lo } else { o.hi };
+        W::rounded(lo, hi)
+    }
+
     /// self · o from all four corners, 0 · ∞ = 0.
     #[cold]
     fn mul_corners(self, o: W) -> W {
@@ -123,34 +139,6 @@ impl W {
             p(self.hi, o.hi),
         );
         W::rounded(a.min(b).min(c.min(d)), a.max(b).max(c.max(d)))
-    }
-
-    /// self / o; the whole line when o holds 0.
-    #[inline]
-    pub fn div(self, o: W) -> W {
-        if o.lo <= 0.0 && o.hi >= 0.0 {
-            return ENTIRE;
-        }
-        let (a, b, c, d) = (self.lo, self.hi, o.lo, o.hi);
-        let (lo, hi) = if c > 0.0 {
-            if a >= 0.0 {
-                (a / d, b / c)
-            } else if b <= 0.0 {
-                (a / c, b / d)
-            } else {
-                (a / c, b / c)
-            }
-        } else if a >= 0.0 {
-            (b / d, a / c)
-        } else if b <= 0.0 {
-            (b / c, a / d)
-        } else {
-            (b / d, a / d)
-        };
-        if lo.is_nan() || hi.is_nan() {
-            return ENTIRE;
-        }
-        W::rounded(lo, hi)
     }
 
     /// self², which is ≥ 0.
@@ -310,10 +298,12 @@ mod tests {
             assert!(holds(x.add(y), xi + yi));
             assert!(holds(x.sub(y), xi - yi));
             assert!(holds(x.mul(y), xi * yi));
+            // The non-negative factor |y|: the directed result, and W::mul's bits.
+            let (p, q) = (c.abs().min(d.abs()), c.abs().max(d.abs()));
+            let (yp, ypi) = (W::new(p, q), Interval::new(p, q).unwrap());
+            assert!(holds(x.mul_nonneg(yp), xi * ypi));
+            assert!(W::same_bits(x.mul_nonneg(yp), x.mul(yp)));
             assert!(holds(x.sqr(), xi.sqr()));
-            if !yi.contains(0.0) {
-                assert!(holds(x.div(y), xi / yi));
-            }
             assert!(holds(x.mul_f(c), xi * c));
             assert!(holds(x.add_f(c), xi + c));
             if x.hi < 700.0 {

@@ -114,10 +114,19 @@ impl<const N: usize> WL<N> {
         )
     }
 
-    /// self · c for an exact c, the same in every lane.
+    /// self · c for an exact c, the same in every lane (a branch on c's sign, taken the same
+    /// way for every chunk, saves the lanes' selects).
     #[inline(always)]
     pub fn mul_f(self, c: f64) -> Self {
-        self.mul_lanes_f(&[c; N])
+        let (a, b) = (
+            lanes::<N>(|l| self.lo[l] * c),
+            lanes::<N>(|l| self.hi[l] * c),
+        );
+        let pos = c >= 0.0;
+        Self::rounded(
+            lanes::<N>(|l| select(pos, a[l], b[l])),
+            lanes::<N>(|l| select(pos, b[l], a[l])),
+        )
     }
 
     /// self · c_l lane by lane, for exact c_l.
@@ -153,6 +162,21 @@ impl<const N: usize> WL<N> {
         Self::rounded(
             lanes::<N>(|l| min(min(p1[l], p2[l]), min(p3[l], p4[l]))),
             lanes::<N>(|l| max(max(p1[l], p2[l]), max(p3[l], p4[l]))),
+        )
+    }
+
+    /// [`W::mul_nonneg`] lane by lane (every lane of o ⊆ [0, +∞], or the whole line).
+    #[inline(always)]
+    pub fn mul_nonneg(self, o: Self) -> Self {
+        let (ll, lh, hl, hh) = (
+            lanes::<N>(|l| self.lo[l] * o.lo[l]),
+            lanes::<N>(|l| self.lo[l] * o.hi[l]),
+            lanes::<N>(|l| self.hi[l] * o.lo[l]),
+            lanes::<N>(|l| self.hi[l] * o.hi[l]),
+        );
+        Self::rounded(
+            lanes::<N>(|l| select(self.lo[l] < 0.0, lh[l], ll[l])),
+            lanes::<N>(|l| select(self.hi[l] < 0.0, hl[l], hh[l])),
         )
     }
 
@@ -270,13 +294,28 @@ mod tests {
             let x: [W; LANES] = std::array::from_fn(|_| pick(&mut rng));
             let y: [W; LANES] = std::array::from_fn(|_| pick(&mut rng));
             let c: [f64; LANES] = std::array::from_fn(|_| pick(&mut rng).lo.clamp(-1e300, 1e300));
+            // Non-negative factors: y's magnitudes, or now and then the whole line.
+            let nn: [W; LANES] = std::array::from_fn(|l| {
+                let (a, b) = (y[l].lo.abs(), y[l].hi.abs());
+                if y[l] == wide::ENTIRE {
+                    y[l]
+                } else {
+                    W::new(a.min(b), a.max(b))
+                }
+            });
             let (xl, yl): (WL, WL) = (WL::each(|l| x[l]), WL::each(|l| y[l]));
+            let nl: WL = WL::each(|l| nn[l]);
             let (s, cs) = (xl.sin_cos(), (xl.exp(), xl.sqr()));
             for l in 0..LANES {
                 let checks = [
                     (xl.add(yl).lane(l), x[l].add(y[l]), "add"),
                     (xl.sub(yl).lane(l), x[l].sub(y[l]), "sub"),
                     (xl.mul(yl).lane(l), x[l].mul(y[l]), "mul"),
+                    (
+                        xl.mul_nonneg(nl).lane(l),
+                        x[l].mul_nonneg(nn[l]),
+                        "mul_nonneg",
+                    ),
                     (xl.add_f(c[0]).lane(l), x[l].add_f(c[0]), "add_f"),
                     (xl.mul_f(c[0]).lane(l), x[l].mul_f(c[0]), "mul_f"),
                     (xl.mul_lanes_f(&c).lane(l), x[l].mul_f(c[l]), "mul_lanes_f"),
