@@ -1,9 +1,11 @@
 //! Helpers shared by the workspace-level tests: the bundled scenes and small renders of them,
-//! the independent high-precision truth ([`truth`]) and the judge that holds renders to it
-//! ([`judge`]).
+//! the independent high-precision truth ([`truth`]), the judge that holds renders to it
+//! ([`judge`]), and POV-Ray's view of a scene's blobs ([`pov`]).
 
 #[path = "judge.rs"]
 pub mod judge;
+#[path = "pov.rs"]
+pub mod pov;
 #[path = "truth.rs"]
 pub mod truth;
 

@@ -103,7 +103,7 @@ impl Verdict {
 /// union of the balls B(p_i, d) for a GSE model with weights ≥ 0; for other GSE models a ball
 /// four times as large as the points' extent plus d (no proof, but far larger than any bound
 /// the engine proves); for Blinn atoms the radius where the term drops below T/n,
-/// R·√(1 + ln n / |B|); for soft objects the radius of influence. `None` when an object has
+/// R·√(1 + ln n / |B|); for soft objects and POV-Ray's blob the radius of influence. `None` when an object has
 /// bumps (the truth has no sin).
 pub fn independent_regions(scene: &gse_core::scene::Scene) -> Option<Vec<Vec<(DVec3, f64)>>> {
     scene
@@ -143,6 +143,12 @@ pub fn independent_regions(scene: &gse_core::scene::Scene) -> Option<Vec<Vec<(DV
                 )
             }
             AnyField::Soft(s) => Some(
+                s.atoms()
+                    .iter()
+                    .map(|a| (a.centre_pos(), a.radius()))
+                    .collect(),
+            ),
+            AnyField::Blob(s) => Some(
                 s.atoms()
                     .iter()
                     .map(|a| (a.centre_pos(), a.radius()))

@@ -261,6 +261,13 @@ pub enum TruthField {
         /// Centre, radius, strength.
         atoms: Vec<(DVec3, f64, f64)>,
     },
+    /// POV-Ray's blob: threshold and atoms (centre, radius, strength).
+    Blob {
+        /// T.
+        threshold: f64,
+        /// Centre, radius, strength.
+        atoms: Vec<(DVec3, f64, f64)>,
+    },
 }
 
 impl TruthField {
@@ -291,6 +298,14 @@ impl TruthField {
                     .collect(),
             },
             AnyField::Soft(s) => TruthField::Soft {
+                threshold: s.threshold(),
+                atoms: s
+                    .atoms()
+                    .iter()
+                    .map(|a| (a.centre_pos(), a.radius(), a.strength()))
+                    .collect(),
+            },
+            AnyField::Blob(s) => TruthField::Blob {
                 threshold: s.threshold(),
                 atoms: s
                     .atoms()
@@ -384,6 +399,19 @@ impl TruthField {
                         .sub(&q3.scale(4.0));
                     let c = c9.div_pos(&Hp::point(9.0));
                     f = f.sub(&c.scale(*s));
+                }
+                f
+            }
+            TruthField::Blob { threshold, atoms } => {
+                let mut f = Hp::point(*threshold);
+                for (c, r, s) in atoms {
+                    let q = dist_sq(*c)
+                        .div_pos(&Hp::point(*r))
+                        .div_pos(&Hp::point(*r))
+                        .min(&Hp::point(1.0));
+                    // 1 − 2q + q², the expanded form, not the engine's (1 − q)².
+                    let k = Hp::point(1.0).sub(&q.scale(2.0)).add(&q.sqr());
+                    f = f.sub(&k.scale(*s));
                 }
                 f
             }

@@ -9,8 +9,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use gse_core::{
-    AnyField, BlinnAtom, BlinnBlobs, BumpFn, GravityPoint, GseModel, Ray, Ripple, RootFn,
-    ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
+    AnyField, BlinnAtom, BlinnBlobs, BlobAtom, BumpFn, GravityPoint, GseModel, PovBlob, Ray,
+    Ripple, RootFn, ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
 };
 use gse_interval::Interval;
 use std::hint::black_box;
@@ -92,6 +92,19 @@ fn kinds() -> Vec<(&'static str, AnyField)> {
                         .map(|p| SoftAtom::new(p, 1.2, 1.0).unwrap())
                         .collect(),
                     0.5,
+                )
+                .unwrap(),
+            ),
+        ),
+        (
+            "pov-blob",
+            AnyField::Blob(
+                PovBlob::new(
+                    grid()
+                        .into_iter()
+                        .map(|p| BlobAtom::new(p, 1.2, 1.0).unwrap())
+                        .collect(),
+                    0.6,
                 )
                 .unwrap(),
             ),

@@ -30,6 +30,7 @@
 mod atoms;
 mod blinn;
 pub mod bounds;
+mod compact;
 pub mod distance;
 pub mod engine;
 mod error;
@@ -41,11 +42,13 @@ mod ray;
 pub mod rng;
 pub mod scene;
 mod shells;
-mod soft;
 mod tight_balls;
 
 pub use blinn::{BlinnAtom, BlinnBlobs};
 pub use bounds::{Ball, Bounds};
+pub use compact::{
+    BlobAtom, CompactAtom, CompactBlobs, Falloff, PovBlob, PovRay, SoftAtom, SoftObjects, Wyvill,
+};
 pub use engine::{FrustumSlab, RootFn, RootKind};
 pub use error::ModelError;
 pub use field::{Enclosure, Field};
@@ -53,4 +56,3 @@ pub use gse::far_field_ball;
 pub use model::{BumpFn, GravityPoint, GseModel, MAX_POINTS, Ripple, ShapeFamily, ShapeFn};
 pub use object::AnyField;
 pub use ray::Ray;
-pub use soft::{SoftAtom, SoftObjects};

@@ -1,12 +1,12 @@
-//! `AnyField`: one of the three kinds of field, dispatched without a virtual call so that the
+//! `AnyField`: one of the four kinds of field, dispatched without a virtual call so that the
 //! solver's inner loop stays monomorphic.
 
 use crate::blinn::BlinnBlobs;
 use crate::bounds::Bounds;
+use crate::compact::{PovBlob, SoftObjects};
 use crate::field::{Enclosure, Field};
 use crate::model::GseModel;
 use crate::ray::Ray;
-use crate::soft::SoftObjects;
 use glam::DVec3;
 use gse_interval::Interval;
 
@@ -19,6 +19,8 @@ pub enum AnyField {
     Blinn(BlinnBlobs),
     /// Wyvill's soft objects.
     Soft(SoftObjects),
+    /// POV-Ray's blob.
+    Blob(PovBlob),
 }
 
 impl AnyField {
@@ -28,15 +30,17 @@ impl AnyField {
             AnyField::Gse(m) => m,
             AnyField::Blinn(m) => m,
             AnyField::Soft(m) => m,
+            AnyField::Blob(m) => m,
         }
     }
 
-    /// `gse`, `blinn` or `soft`, as in scene files.
+    /// `gse`, `blinn`, `soft` or `blob`, as in scene files.
     pub fn kind(&self) -> &'static str {
         match self {
             AnyField::Gse(_) => "gse",
             AnyField::Blinn(_) => "blinn",
             AnyField::Soft(_) => "soft",
+            AnyField::Blob(_) => "blob",
         }
     }
 
@@ -46,6 +50,7 @@ impl AnyField {
             AnyField::Gse(m) => m.points().iter().map(|p| p.position()).collect(),
             AnyField::Blinn(m) => m.atoms().iter().map(|a| a.centre_pos()).collect(),
             AnyField::Soft(m) => m.atoms().iter().map(|a| a.centre_pos()).collect(),
+            AnyField::Blob(m) => m.atoms().iter().map(|a| a.centre_pos()).collect(),
         }
     }
 
@@ -55,6 +60,7 @@ impl AnyField {
             AnyField::Gse(m) => m.points().len(),
             AnyField::Blinn(m) => m.atoms().len(),
             AnyField::Soft(m) => m.atoms().len(),
+            AnyField::Blob(m) => m.atoms().len(),
         }
     }
 
@@ -70,6 +76,7 @@ macro_rules! dispatch {
             AnyField::Gse($m) => $e,
             AnyField::Blinn($m) => $e,
             AnyField::Soft($m) => $e,
+            AnyField::Blob($m) => $e,
         }
     };
 }

@@ -1,11 +1,11 @@
 //! The conformance suite every field kind runs, through its root function as the solver sees
 //! it (`RootFn::of`): each GSE shape × bump, with positive and mixed weights and one point,
-//! Blinn (blobbiness ordinary and near 0) and Wyvill (mixed strengths).
+//! Blinn (blobbiness ordinary and near 0), Wyvill and POV-Ray's blob (mixed strengths).
 //!
 //! The independent reference is F itself in the generic `Dual<Interval>` formula (which shares
 //! no code with the engine), divided by the root function's positive factor c — computed here,
 //! in interval arithmetic, from the definitions: d_max^k d^(1−k) for `inverse-power` (with or
-//! without bumps), d for the other GSE families, T for Blinn, 1 for Wyvill and where the root
+//! without bumps), d for the other GSE families, T for Blinn, 1 for Wyvill, POV-Ray's blob and where the root
 //! function is F. At a point it is a few ulps wide,
 //! and the engine's enclosures must meet it (each shape's own rounding bounds are held against
 //! tighter references in `engine::shapes`' unit tests). Checked, from near and far (10⁶)
@@ -21,8 +21,8 @@
 use glam::DVec3;
 use gse_core::rng::SplitMix64;
 use gse_core::{
-    AnyField, BlinnAtom, BlinnBlobs, BumpFn, Field, FrustumSlab, GravityPoint, GseModel, Ray,
-    Ripple, RootFn, RootKind, ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
+    AnyField, BlinnAtom, BlinnBlobs, BlobAtom, BumpFn, Field, FrustumSlab, GravityPoint, GseModel,
+    PovBlob, Ray, Ripple, RootFn, RootKind, ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
 };
 use gse_interval::{Dual, Interval, Real};
 
@@ -101,20 +101,35 @@ fn kinds() -> Vec<Kind> {
         name: "blinn near 0",
         field: blinn(&mut rng, -1e-9),
     });
-    let atoms = (0..6)
-        .map(|i| {
-            let c = uniform(&mut rng, 1.0);
-            let s = if i % 3 == 1 {
-                -0.4
-            } else {
-                rng.range(0.5, 1.5)
-            };
-            SoftAtom::new(c, rng.range(0.5, 1.2), s).unwrap()
-        })
+    // Centre, radius and strength (one in three negative) of six compact-support atoms.
+    let mut compact = || -> Vec<(DVec3, f64, f64)> {
+        (0..6)
+            .map(|i| {
+                let c = uniform(&mut rng, 1.0);
+                let s = if i % 3 == 1 {
+                    -0.4
+                } else {
+                    rng.range(0.5, 1.5)
+                };
+                (c, rng.range(0.5, 1.2), s)
+            })
+            .collect()
+    };
+    let soft = compact()
+        .into_iter()
+        .map(|(c, r, s)| SoftAtom::new(c, r, s).unwrap())
         .collect();
     out.push(Kind {
         name: "wyvill mixed",
-        field: AnyField::Soft(SoftObjects::new(atoms, 0.5).unwrap()),
+        field: AnyField::Soft(SoftObjects::new(soft, 0.5).unwrap()),
+    });
+    let blob = compact()
+        .into_iter()
+        .map(|(c, r, s)| BlobAtom::new(c, r, s).unwrap())
+        .collect();
+    out.push(Kind {
+        name: "pov-blob mixed",
+        field: AnyField::Blob(PovBlob::new(blob, 0.6).unwrap()),
     });
     out
 }
@@ -141,7 +156,7 @@ fn factor(field: &AnyField, root: &RootFn, x: [Dual<Interval>; 3]) -> Dual<Inter
         }
         (RootKind::Terms("linear" | "gse"), AnyField::Gse(m)) => one * m.size(),
         (RootKind::Terms("blinn"), AnyField::Blinn(m)) => one * m.threshold(),
-        (RootKind::Terms("wyvill"), _) => one,
+        (RootKind::Terms("wyvill" | "pov-blob"), _) => one,
         (RootKind::Terms(other), _) => panic!("no reference factor for {other}"),
         (RootKind::Field | RootKind::Reference, _) => one,
     }

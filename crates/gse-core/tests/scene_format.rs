@@ -43,10 +43,14 @@ atoms = [ { {blinn_atoms} centre = [0.0, 0.0, 0.0], radius = 1.0, blobbiness = -
 [[soft]]
 {soft}
 atoms = [ { {soft_atoms} centre = [0.0, 0.0, 0.0], radius = 1.0, strength = 1.0 } ]
+
+[[blob]]
+{blob}
+atoms = [ { {blob_atoms} centre = [0.0, 0.0, 0.0], radius = 1.0, strength = 1.0 } ]
 "#;
 
 /// Each probe place, whether it is an inline table, and the heading of its section.
-const TABLES: [(&str, bool, &str); 13] = [
+const TABLES: [(&str, bool, &str); 15] = [
     ("root", false, "## Top level"),
     ("camera", false, "## `[camera]`"),
     ("image", false, "## `[image]`"),
@@ -60,6 +64,8 @@ const TABLES: [(&str, bool, &str); 13] = [
     ("blinn_atoms", true, "### `atoms` entries (Blinn)"),
     ("soft", false, "## `[[soft]]`"),
     ("soft_atoms", true, "### `atoms` entries (soft)"),
+    ("blob", false, "## `[[blob]]`"),
+    ("blob_atoms", true, "### `atoms` entries (blob)"),
 ];
 
 fn scene_text(probe: Option<(&str, bool)>) -> String {
@@ -99,7 +105,7 @@ fn section<'a>(doc: &'a str, heading: &str) -> &'a str {
 fn the_template_is_a_valid_scene() {
     let scene = Scene::parse(&scene_text(None), Path::new("template.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(scene.objects.len(), 3);
+    assert_eq!(scene.objects.len(), 4);
 }
 
 #[test]

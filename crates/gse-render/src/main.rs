@@ -317,6 +317,11 @@ fn check(path: &Path) -> Result<(), String> {
                 m.atoms().len(),
                 m.threshold()
             ),
+            AnyField::Blob(m) => format!(
+                "blob (POV-Ray's), {} atoms, threshold {}",
+                m.atoms().len(),
+                m.threshold()
+            ),
         };
         let bound = match Region::of(&o.field) {
             Region::Proven(b) => {

@@ -98,6 +98,7 @@ fn reach(f: &AnyField) -> f64 {
         AnyField::Gse(m) => m.size(),
         AnyField::Blinn(m) => m.atoms().iter().map(|a| a.radius()).fold(0.0, f64::max),
         AnyField::Soft(m) => m.atoms().iter().map(|a| a.radius()).fold(0.0, f64::max),
+        AnyField::Blob(m) => m.atoms().iter().map(|a| a.radius()).fold(0.0, f64::max),
     }
 }
 

@@ -9,6 +9,7 @@
 //! | GSE `constant`, no bumps; any one-point model | F / d = Σ φ_i (d_i/d − 1) | [`Linear`] |
 //! | Blinn | F / T = 1 − Σ e^{B_i (r_i²/R_i² − 1)} | [`BlinnTerm`] |
 //! | Wyvill | F = T − Σ s_i C(r_i²/R_i²) | [`WyvillTerm`] |
+//! | POV-Ray's blob | F = T − Σ s_i (1 − r_i²/R_i²)² | [`PovBlobTerm`] |
 //!
 //! A family states its term's facts once, as a [`TermShape`]: where h and h' are monotone and
 //! where they peak, hence their exact ranges over a range of the argument, in plain f64 with
@@ -48,16 +49,17 @@ mod wide_lanes;
 
 pub use gse_sum::GseSum;
 pub use shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape};
-pub use shapes::{BlinnTerm, InversePower, Linear, WyvillTerm};
+pub use shapes::{BlinnTerm, InversePower, Linear, PovBlobTerm, WyvillTerm};
 pub use slab::FrustumSlab;
 pub(crate) use sum::sum_interval;
 pub use sum::{Term, TermSum};
 
+use crate::BlinnBlobs;
+use crate::compact::{CompactBlobs, Falloff};
 use crate::field::{Enclosure, Field};
 use crate::model::{BumpFn, GseModel, ShapeFamily};
 use crate::object::AnyField;
 use crate::ray::Ray;
-use crate::{BlinnBlobs, SoftObjects};
 use glam::DVec3;
 use gse_interval::Interval;
 
@@ -75,6 +77,7 @@ enum Kind {
     Linear(TermSum<Linear>),
     Blinn(TermSum<BlinnTerm>),
     Wyvill(TermSum<WyvillTerm>),
+    PovBlob(TermSum<PovBlobTerm>),
     Gse(GseSum),
     /// F itself, through the field's tightest enclosure.
     Field(AnyField),
@@ -103,13 +106,29 @@ impl std::fmt::Display for RootKind {
     }
 }
 
+/// `$body` for whichever [`TermSum`] `kind` holds — the one-argument shapes, each its own
+/// monomorphic code — and the remaining arms as given.
+macro_rules! on_term_sum {
+    ($kind:expr, $s:ident => $body:expr, $($rest:tt)*) => {
+        match $kind {
+            Kind::InversePower($s) => $body,
+            Kind::Linear($s) => $body,
+            Kind::Blinn($s) => $body,
+            Kind::Wyvill($s) => $body,
+            Kind::PovBlob($s) => $body,
+            $($rest)*
+        }
+    };
+}
+
 impl RootFn {
     /// The fastest sound root function of `field`.
     pub fn of(field: &AnyField) -> RootFn {
         let kind = match field {
             AnyField::Gse(m) => gse_terms(m).unwrap_or_else(|| Kind::Field(field.clone())),
             AnyField::Blinn(m) => Kind::Blinn(blinn_terms(m)),
-            AnyField::Soft(m) => Kind::Wyvill(wyvill_terms(m)),
+            AnyField::Soft(m) => Kind::Wyvill(compact_terms(m, WyvillTerm)),
+            AnyField::Blob(m) => Kind::PovBlob(compact_terms(m, PovBlobTerm)),
         };
         RootFn::with(kind, field)
     }
@@ -135,6 +154,7 @@ impl RootFn {
             Kind::Linear(_) => RootKind::Terms("linear"),
             Kind::Blinn(_) => RootKind::Terms("blinn"),
             Kind::Wyvill(_) => RootKind::Terms("wyvill"),
+            Kind::PovBlob(_) => RootKind::Terms("pov-blob"),
             Kind::Gse(_) => RootKind::Terms("gse"),
             Kind::Field(_) => RootKind::Field,
             Kind::Reference(_) => RootKind::Reference,
@@ -153,20 +173,7 @@ impl RootFn {
 
     /// Encloses S and S' over the segment `t` of `ray`.
     pub fn enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
-        match &self.kind {
-            Kind::InversePower(s) => simd::widest(
-                #[inline(always)]
-                || s.enclose(ray, t),
-            ),
-            Kind::Linear(s) => simd::widest(
-                #[inline(always)]
-                || s.enclose(ray, t),
-            ),
-            Kind::Blinn(s) => simd::widest(
-                #[inline(always)]
-                || s.enclose(ray, t),
-            ),
-            Kind::Wyvill(s) => simd::widest(
+        on_term_sum!(&self.kind, s => simd::widest(
                 #[inline(always)]
                 || s.enclose(ray, t),
             ),
@@ -182,80 +189,56 @@ impl RootFn {
             ),
             Kind::Field(f) => f.enclose(ray, t),
             Kind::Reference(f) => f.enclose_generic(ray, t),
-        }
+        )
     }
 
     /// S and dS/dt at `t` (plain f64: what refinement steps on).
     pub fn along(&self, ray: &Ray, t: f64) -> (f64, f64) {
-        match &self.kind {
-            Kind::InversePower(s) => s.value_along(ray, t),
-            Kind::Linear(s) => s.value_along(ray, t),
-            Kind::Blinn(s) => s.value_along(ray, t),
-            Kind::Wyvill(s) => s.value_along(ray, t),
+        on_term_sum!(&self.kind, s => s.value_along(ray, t),
             Kind::Gse(s) => s.value_along(ray, t),
             Kind::Field(f) | Kind::Reference(f) => f.value_along(ray, t),
-        }
+        )
     }
 
     /// S enclosed at the exact parameter `t`: certifies a segment end's sign.
     pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        match &self.kind {
-            Kind::InversePower(s) => s.value_enclosure(ray, t),
-            Kind::Linear(s) => s.value_enclosure(ray, t),
-            Kind::Blinn(s) => s.value_enclosure(ray, t),
-            Kind::Wyvill(s) => s.value_enclosure(ray, t),
+        on_term_sum!(&self.kind, s => s.value_enclosure(ray, t),
             Kind::Gse(s) => s.value_enclosure(ray, t),
             Kind::Field(f) | Kind::Reference(f) => f.value_enclosure(ray, t),
-        }
+        )
     }
 
     /// S enclosed over the axis-aligned box [lo, hi], where the engine handles the family;
     /// `None` for F itself (the field has no box enclosure of its own yet).
     pub fn enclose_cell(&self, lo: DVec3, hi: DVec3) -> Option<Interval> {
-        match &self.kind {
-            Kind::InversePower(s) => Some(s.enclose_cell(lo, hi)),
-            Kind::Linear(s) => Some(s.enclose_cell(lo, hi)),
-            Kind::Blinn(s) => Some(s.enclose_cell(lo, hi)),
-            Kind::Wyvill(s) => Some(s.enclose_cell(lo, hi)),
+        on_term_sum!(&self.kind, s => Some(s.enclose_cell(lo, hi)),
             Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
-        }
+        )
     }
 
     /// S enclosed over a tile's frustum slab, where the engine handles the family; `None`
     /// otherwise (as for boxes).
     pub fn enclose_slab(&self, slab: &FrustumSlab) -> Option<Interval> {
-        match &self.kind {
-            Kind::InversePower(s) => Some(s.enclose_slab(slab)),
-            Kind::Linear(s) => Some(s.enclose_slab(slab)),
-            Kind::Blinn(s) => Some(s.enclose_slab(slab)),
-            Kind::Wyvill(s) => Some(s.enclose_slab(slab)),
+        on_term_sum!(&self.kind, s => Some(s.enclose_slab(slab)),
             Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
-        }
+        )
     }
 
     /// S at `x`: F's sign, for pictures that need only that.
     pub fn value(&self, x: DVec3) -> f64 {
-        match &self.kind {
-            Kind::InversePower(s) => s.value(x),
-            Kind::Linear(s) => s.value(x),
-            Kind::Blinn(s) => s.value(x),
-            Kind::Wyvill(s) => s.value(x),
+        on_term_sum!(&self.kind, s => s.value(x),
             Kind::Gse(s) => s.value(x),
             Kind::Field(f) | Kind::Reference(f) => f.value(x),
-        }
+        )
     }
 
     /// ∇S at `x`. On the surface ∇S = c·∇F (F = 0 there): the same direction, so normals can
     /// be taken from it.
     pub fn gradient(&self, x: DVec3) -> DVec3 {
-        match &self.kind {
-            Kind::InversePower(s) => s.gradient(x),
-            Kind::Linear(s) => s.gradient(x),
-            Kind::Blinn(s) => s.gradient(x),
-            Kind::Wyvill(s) => s.gradient(x),
+        on_term_sum!(&self.kind, s => s.gradient(x),
             Kind::Gse(s) => s.gradient(x),
             Kind::Field(f) | Kind::Reference(f) => f.gradient(x),
-        }
+        )
     }
 }
 
@@ -310,8 +293,12 @@ fn blinn_terms(m: &BlinnBlobs) -> TermSum<BlinnTerm> {
     TermSum::new(BlinnTerm, 1.0, terms)
 }
 
-/// Wyvill's F = T − Σ s_i C(r_i²/R_i²); atoms of strength 0 add nothing.
-fn wyvill_terms(m: &SoftObjects) -> TermSum<WyvillTerm> {
+/// A compact-support field's F = T − Σ s_i K(r_i²/R_i²) (Wyvill's, POV-Ray's), its falloff
+/// K as the term `shape`; atoms of strength 0 add nothing.
+fn compact_terms<K: Falloff, S: TermShape<Param = ()>>(
+    m: &CompactBlobs<K>,
+    shape: S,
+) -> TermSum<S> {
     let terms = m
         .atoms()
         .iter()
@@ -322,5 +309,5 @@ fn wyvill_terms(m: &SoftObjects) -> TermSum<WyvillTerm> {
             unit: a.radius() * a.radius(),
             param: (),
         });
-    TermSum::new(WyvillTerm, m.threshold(), terms)
+    TermSum::new(shape, m.threshold(), terms)
 }

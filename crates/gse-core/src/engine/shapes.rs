@@ -6,6 +6,7 @@
 //! | [`Linear`] | `constant`, no bumps (and any one-point model) | s − 1 | d_i / d | h increasing, h' = 1 |
 //! | [`BlinnTerm`] | Blinn's molecules | e^{B (s − 1)} | r² / R² | h decreasing, h' = B h increasing |
 //! | [`WyvillTerm`] | Wyvill's soft objects | C(min(s, 1)) | r² / R² | C decreasing on [0, 1], C' increasing (C'' = (34 − 24q)/9 > 0) |
+//! | [`PovBlobTerm`] | POV-Ray's blob | (1 − min(s, 1))² | r² / R² | h decreasing on [0, 1], h' = −2(1 − s) increasing |
 //!
 //! Each range is the hull of h (or h') at the ends of [lo, hi] and at the interior extremum
 //! when there is one: exact up to rounding, because between those points the function is
@@ -32,6 +33,10 @@
 //!   9 − 4q one (4q is exact, and 9 − 4q ≥ 5 cannot cancel), the product and the division by 9
 //!   one each: C within 7u relative; C' = (1 − q)(12q − 22)/9 within 6u (12q − 22 ∈ [−22, −10]
 //!   cannot cancel). Both are widened by 8u relative and 2⁻¹⁰⁷⁴ absolute, then one ulp.
+//! - `PovBlobTerm`: with q exact, m = 1 − q is one rounding (exact for q ≥ ½: Sterbenz; below,
+//!   m ∈ (½, 1] and the error is within u·m), m² one more: h within 3u(1 + u) relative; h' = −2m
+//!   is an exact doubling of m: within u. Both are widened by 4u relative and 2⁻¹⁰⁷⁴ absolute
+//!   (an m² that underflows), then one ulp.
 
 use super::shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape, finite_side, widen, widen_by};
 use gse_interval::LIBM_ULPS;
@@ -517,6 +522,71 @@ impl TermShape for WyvillTerm {
     }
 }
 
+/// POV-Ray's blob: h(s) = (1 − min(s, 1))², s = r²/R² (F = T − Σ s_i h_i). See the module
+/// docs for its rounding.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PovBlobTerm;
+
+/// The relative widening of POV-Ray's h and h'.
+const POV_BLOB_ERR: f64 = 4.0 * U;
+
+impl PovBlobTerm {
+    /// h(q) = (1 − q)² and h'(q) = −2(1 − q) for q ∈ [0, 1].
+    #[inline(always)]
+    fn h_dh(q: f64) -> (f64, f64) {
+        let m = 1.0 - q;
+        (m * m, -2.0 * m)
+    }
+}
+
+impl TermShape for PovBlobTerm {
+    type Param = ();
+    const ARG: Arg = Arg::SquaredDistance;
+
+    #[inline(always)]
+    fn at(&self, _: (), s: f64) -> (f64, f64) {
+        Self::h_dh(s.min(1.0))
+    }
+
+    #[inline(always)]
+    fn ranges(&self, _: (), lo: f64, hi: f64) -> (Span, Span) {
+        // h decreasing, h' increasing on [0, 1]; both 0 from s = 1 on (as for Wyvill, where
+        // the widening is skipped by a select).
+        let ((h_a, d_a), (h_b, d_b)) = (Self::h_dh(lo.min(1.0)), Self::h_dh(hi.min(1.0)));
+        let w = |x: f64, up: bool| widen_by(x, POV_BLOB_ERR, ETA, up);
+        let past = hi >= 1.0;
+        (
+            (
+                if past { 0.0 } else { w(h_b, false).max(0.0) },
+                w(h_a, true),
+            ),
+            (
+                w(d_a, false),
+                if past { 0.0 } else { w(d_b, true).min(0.0) },
+            ),
+        )
+    }
+
+    #[inline(always)]
+    fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
+        let w = |x: f64, up: bool| widen_by(x, POV_BLOB_ERR, ETA, up);
+        (
+            w(Self::h_dh(hi.min(1.0)).0, false).max(0.0),
+            w(Self::h_dh(lo.min(1.0)).0, true),
+        )
+    }
+
+    #[inline(always)]
+    fn cutoff(&self, _: ()) -> f64 {
+        1.0
+    }
+
+    #[inline(always)]
+    fn tail(&self, _: ()) -> (Span, Span) {
+        ((0.0, 0.0), (0.0, 0.0))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     //! Each shape's bounds at exact arguments against a reference far tighter than the bounds:
@@ -667,6 +737,30 @@ mod tests {
     }
 
     #[test]
+    fn pov_blob_holds_double_double_near_the_edge_the_middle_and_the_centre() {
+        for q in around(1.0)
+            .into_iter()
+            .chain(around(0.5))
+            .chain(around(1e-10))
+            .chain(around(1.0 - 1e-160))
+        {
+            if !(0.0..=1.0).contains(&q) {
+                continue;
+            }
+            let m = Dd::from(1.0).add(Dd::from(-q));
+            let (h, dh) = (m.mul(m), m.scale(-2.0));
+            let (hr, dr) = PovBlobTerm.ranges((), q, q);
+            assert!(holds_dd(hr, h), "q = {q:e}: h = {h:?} outside {hr:?}");
+            assert!(holds_dd(dr, dh), "q = {q:e}: h' = {dh:?} outside {dr:?}");
+            assert!(holds_dd(PovBlobTerm.value_range((), q, q), h), "q = {q:e}");
+        }
+        // Beyond the radius h and h' are 0, within the widening of 0 at s = 1.
+        let (hr, dr) = PovBlobTerm.ranges((), 1.0, 7.0);
+        assert!(hr.0 == 0.0 && hr.1 >= 0.0 && hr.1 < 1e-300, "{hr:?}");
+        assert!(dr.1 == 0.0 && dr.0 <= 0.0 && dr.0 > -1e-300, "{dr:?}");
+    }
+
+    #[test]
     fn ranges_over_a_span_hold_every_point_inside() {
         let ip = InversePower::new(3.0);
         let mut rng = crate::rng::SplitMix64::new(3);
@@ -676,6 +770,7 @@ mod tests {
             let (hr, dr) = ip.ranges((), lo, hi);
             let (br, bd) = BlinnTerm.ranges(-2.5, lo, hi);
             let (wr, wd) = WyvillTerm.ranges((), lo, hi);
+            let (pr, pd) = PovBlobTerm.ranges((), lo, hi);
             for j in 0..=16 {
                 let s = (lo + (hi - lo) * f64::from(j) / 16.0).min(hi);
                 let (h, dh) = ip.at((), s);
@@ -692,6 +787,11 @@ mod tests {
                 assert!(
                     holds(wr, h) && holds(wd, dh),
                     "wyvill at {s} in [{lo}, {hi}]"
+                );
+                let (h, dh) = PovBlobTerm.at((), s);
+                assert!(
+                    holds(pr, h) && holds(pd, dh),
+                    "pov blob at {s} in [{lo}, {hi}]"
                 );
             }
         }

@@ -35,7 +35,9 @@ pub struct RawScene {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub blinn: Vec<Spanned<RawBlinn>>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub soft: Vec<Spanned<RawSoft>>,
+    pub soft: Vec<Spanned<RawCompact>>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub blob: Vec<Spanned<RawCompact>>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -172,21 +174,22 @@ pub struct RawBlinnAtom {
     pub blobbiness: SNum,
 }
 
+/// `[[soft]]` and `[[blob]]`: the compact-support fields, the same table.
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawSoft {
+pub struct RawCompact {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub material: Option<Spanned<String>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold: Option<SNum>,
-    pub atoms: Spanned<Vec<Spanned<RawSoftAtom>>>,
+    pub atoms: Spanned<Vec<Spanned<RawCompactAtom>>>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawSoftAtom {
+pub struct RawCompactAtom {
     pub centre: SVec,
     pub radius: SNum,
     pub strength: SNum,

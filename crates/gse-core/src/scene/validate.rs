@@ -6,11 +6,11 @@ use super::{
     Camera, ImageSettings, Light, LightKind, MAX_OBJECTS, Material, Object, Scene, SceneError,
 };
 use crate::blinn::{BlinnAtom, BlinnBlobs};
+use crate::compact::{CompactAtom, CompactBlobs, Falloff};
 use crate::error::ModelError;
 use crate::model::{BumpFn, GravityPoint, GseModel, MAX_POINTS, Ripple, ShapeFamily, ShapeFn};
 use crate::object::AnyField;
 use crate::rng::SplitMix64;
-use crate::soft::{SoftAtom, SoftObjects};
 use glam::DVec3;
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -130,11 +130,11 @@ pub fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
         })
     };
 
-    let count = raw.gse.len() + raw.blinn.len() + raw.soft.len();
+    let count = raw.gse.len() + raw.blinn.len() + raw.soft.len() + raw.blob.len();
     if count == 0 {
         return Err(SceneError::file(
             file,
-            "has no objects: add a [[gse]], [[blinn]] or [[soft]] table",
+            "has no objects: add a [[gse]], [[blinn]], [[soft]] or [[blob]] table",
         ));
     }
     if count > MAX_OBJECTS {
@@ -160,11 +160,18 @@ pub fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
             material: material_ref(&b.get_ref().material)?,
         });
     }
-    for s in &raw.soft {
-        let field = AnyField::Soft(soft(&cx, s)?);
+    let soft = raw
+        .soft
+        .iter()
+        .map(|s| (s, compact(&cx, s).map(AnyField::Soft)));
+    let blob = raw
+        .blob
+        .iter()
+        .map(|s| (s, compact(&cx, s).map(AnyField::Blob)));
+    for (s, field) in soft.chain(blob) {
         objects.push(Object {
             name: s.get_ref().name.clone(),
-            field,
+            field: field?,
             material: material_ref(&s.get_ref().material)?,
         });
     }
@@ -554,10 +561,11 @@ fn blinn(cx: &Ctx, b: &Spanned<RawBlinn>) -> Result<BlinnBlobs, SceneError> {
     )
 }
 
-fn soft(cx: &Ctx, s: &Spanned<RawSoft>) -> Result<SoftObjects, SceneError> {
+/// A `[[soft]]` or `[[blob]]` table: the falloff K is the family.
+fn compact<K: Falloff>(cx: &Ctx, s: &Spanned<RawCompact>) -> Result<CompactBlobs<K>, SceneError> {
     let r = s.get_ref();
-    let atoms = atom_list(cx, r.atoms.get_ref(), |ar: &RawSoftAtom| {
-        let atom = SoftAtom::new(
+    let atoms = atom_list(cx, r.atoms.get_ref(), |ar: &RawCompactAtom| {
+        let atom = CompactAtom::new(
             DVec3::from_array(*ar.centre.get_ref()),
             *ar.radius.get_ref(),
             *ar.strength.get_ref(),
@@ -574,10 +582,7 @@ fn soft(cx: &Ctx, s: &Spanned<RawSoft>) -> Result<SoftObjects, SceneError> {
         ("atoms", Some(r.atoms.span())),
     ];
     cx.check(
-        SoftObjects::new(
-            atoms,
-            value_or(&r.threshold, SoftObjects::DEFAULT_THRESHOLD),
-        ),
+        CompactBlobs::new(atoms, value_or(&r.threshold, K::DEFAULT_THRESHOLD)),
         &spans,
         &s.span(),
     )

@@ -3,6 +3,7 @@
 
 use super::raw::*;
 use super::{LightKind, Scene};
+use crate::compact::{CompactBlobs, Falloff};
 use crate::model::{BumpFn, ShapeFamily};
 use crate::object::AnyField;
 use std::collections::BTreeMap;
@@ -66,6 +67,7 @@ pub fn to_toml(scene: &Scene) -> Result<String, String> {
         gse: Vec::new(),
         blinn: Vec::new(),
         soft: Vec::new(),
+        blob: Vec::new(),
     };
     for o in &scene.objects {
         let material = (o.material != 0).then(|| s(scene.material_of(o).name().to_string()));
@@ -125,26 +127,34 @@ pub fn to_toml(scene: &Scene) -> Result<String, String> {
                     atoms: s(atoms),
                 }));
             }
-            AnyField::Soft(b) => {
-                let atoms = b
-                    .atoms()
-                    .iter()
-                    .map(|a| {
-                        s(RawSoftAtom {
-                            centre: s(a.centre_pos().to_array()),
-                            radius: s(a.radius()),
-                            strength: s(a.strength()),
-                        })
-                    })
-                    .collect();
-                raw.soft.push(s(RawSoft {
-                    name,
-                    material,
-                    threshold: Some(s(b.threshold())),
-                    atoms: s(atoms),
-                }));
-            }
+            AnyField::Soft(b) => raw.soft.push(s(compact(b, name, material))),
+            AnyField::Blob(b) => raw.blob.push(s(compact(b, name, material))),
         }
     }
     toml::to_string(&raw).map_err(|e| e.to_string())
+}
+
+/// A `[[soft]]` or `[[blob]]` table.
+fn compact<K: Falloff>(
+    b: &CompactBlobs<K>,
+    name: Option<String>,
+    material: Option<Spanned<String>>,
+) -> RawCompact {
+    let atoms = b
+        .atoms()
+        .iter()
+        .map(|a| {
+            s(RawCompactAtom {
+                centre: s(a.centre_pos().to_array()),
+                radius: s(a.radius()),
+                strength: s(a.strength()),
+            })
+        })
+        .collect();
+    RawCompact {
+        name,
+        material,
+        threshold: Some(s(b.threshold())),
+        atoms: s(atoms),
+    }
 }

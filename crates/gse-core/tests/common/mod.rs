@@ -1,4 +1,4 @@
-//! Strategies shared by the gse-core integration tests: random models of all three field kinds
+//! Strategies shared by the gse-core integration tests: random models of all four field kinds
 //! and random rays and segments, including the hard cases (through a gravity point, nearly
 //! coincident points, very short and very long segments).
 
@@ -6,8 +6,8 @@
 
 use glam::DVec3;
 use gse_core::{
-    AnyField, BlinnAtom, BlinnBlobs, BumpFn, GravityPoint, GseModel, Ray, Ripple, ShapeFamily,
-    ShapeFn, SoftAtom, SoftObjects,
+    AnyField, BlinnAtom, BlinnBlobs, BlobAtom, BumpFn, GravityPoint, GseModel, PovBlob, Ray,
+    Ripple, ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
 };
 use gse_interval::Interval;
 use proptest::prelude::*;
@@ -88,11 +88,26 @@ pub fn soft_model() -> impl Strategy<Value = SoftObjects> {
         })
 }
 
+pub fn pov_blob_model() -> impl Strategy<Value = PovBlob> {
+    (
+        prop::collection::vec((vec3(1.0), 0.2..1.5f64, -1.0..2.0f64), 1..32),
+        0.1..1.5f64,
+    )
+        .prop_map(|(atoms, t)| {
+            let atoms = atoms
+                .into_iter()
+                .map(|(c, r, s)| BlobAtom::new(c, r, s).unwrap())
+                .collect();
+            PovBlob::new(atoms, t).unwrap()
+        })
+}
+
 pub fn any_field() -> impl Strategy<Value = AnyField> {
     prop_oneof![
         2 => gse_model().prop_map(AnyField::Gse),
         1 => blinn_model().prop_map(AnyField::Blinn),
         1 => soft_model().prop_map(AnyField::Soft),
+        1 => pov_blob_model().prop_map(AnyField::Blob),
     ]
 }
 
@@ -111,6 +126,7 @@ pub fn ray_for(field: &AnyField, origin: DVec3, dir: DVec3, through: Option<usiz
         (AnyField::Gse(m), Some(i)) => Some(m.points()[i % m.points().len()].position()),
         (AnyField::Blinn(m), Some(i)) => Some(m.atoms()[i % m.atoms().len()].centre_pos()),
         (AnyField::Soft(m), Some(i)) => Some(m.atoms()[i % m.atoms().len()].centre_pos()),
+        (AnyField::Blob(m), Some(i)) => Some(m.atoms()[i % m.atoms().len()].centre_pos()),
         _ => None,
     };
     match centre {
