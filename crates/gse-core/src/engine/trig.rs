@@ -107,7 +107,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 const TRIG_WIDEN: f64 = TRIG_ABS + 2.0 * U;
 
 /// Bounds on sin x and cos x for an exact x, |x| ≤ [`MAX_ARG`], within [−1, 1]: one subtraction
-/// or addition a bound ([`TRIG_WIDEN`]).
+/// or addition a bound (the constant `TRIG_WIDEN`: [`TRIG_ABS`] and the widening's own rounding).
 #[inline(always)]
 pub fn sin_cos_bounds(x: f64) -> (Span, Span) {
     let (s, c) = sin_cos(x);
