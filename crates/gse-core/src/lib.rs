@@ -37,6 +37,7 @@ mod error;
 pub mod field;
 mod gse;
 mod model;
+pub mod molecule;
 mod object;
 mod ray;
 pub mod rng;
