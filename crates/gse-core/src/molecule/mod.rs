@@ -1,6 +1,6 @@
 //! Real molecules: the atoms of a PDB or mmCIF file, as the blob families draw them.
 //!
-//! Both formats are read into one list of coordinate [`Record`]s (`pdb.rs` by the format's
+//! Both formats are read into one list of coordinate `Record`s (`pdb.rs` by the format's
 //! fixed columns, `cif.rs` through `pdbtbx`), and one [`Selection`] makes the molecule of them:
 //! - one model: the first, unless one is asked for by its serial number;
 //! - one alternate location per residue: the one whose atoms have the highest occupancy, the
