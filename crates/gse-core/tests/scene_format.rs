@@ -47,10 +47,14 @@ atoms = [ { {soft_atoms} centre = [0.0, 0.0, 0.0], radius = 1.0, strength = 1.0 
 [[blob]]
 {blob}
 atoms = [ { {blob_atoms} centre = [0.0, 0.0, 0.0], radius = 1.0, strength = 1.0 } ]
+
+[[blob]]
+pdb = "tests/molecules/small.cif"
+molecule = { {molecule} hydrogens = false }
 "#;
 
 /// Each probe place, whether it is an inline table, and the heading of its section.
-const TABLES: [(&str, bool, &str); 15] = [
+const TABLES: [(&str, bool, &str); 16] = [
     ("root", false, "## Top level"),
     ("camera", false, "## `[camera]`"),
     ("image", false, "## `[image]`"),
@@ -66,6 +70,7 @@ const TABLES: [(&str, bool, &str); 15] = [
     ("soft_atoms", true, "### `atoms` entries (soft)"),
     ("blob", false, "## `[[blob]]`"),
     ("blob_atoms", true, "### `atoms` entries (blob)"),
+    ("molecule", true, "### `molecule`"),
 ];
 
 fn scene_text(probe: Option<(&str, bool)>) -> String {
@@ -105,7 +110,7 @@ fn section<'a>(doc: &'a str, heading: &str) -> &'a str {
 fn the_template_is_a_valid_scene() {
     let scene = Scene::parse(&scene_text(None), Path::new("template.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(scene.objects.len(), 4);
+    assert_eq!(scene.objects.len(), 5);
 }
 
 #[test]

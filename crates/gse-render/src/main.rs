@@ -341,6 +341,31 @@ fn check(path: &Path) -> Result<(), String> {
         };
         let root = gse_core::RootFn::of(&o.field).kind();
         println!("  object {i} ({name}): {what}; {bound}; searched through {root}");
+        if let Some(m) = &o.source {
+            let counts: Vec<String> = m.counts.iter().map(|(e, n)| format!("{e} {n}")).collect();
+            let sel = &m.selection;
+            let left_out: Vec<&str> = [
+                (!sel.hydrogens, "hydrogens"),
+                (!sel.waters, "waters"),
+                (!sel.ligands, "ligands"),
+            ]
+            .into_iter()
+            .filter_map(|(out, what)| out.then_some(what))
+            .collect();
+            println!(
+                "    from {} ({} records, model {}; left out: {}): {} atoms: {}",
+                m.pdb,
+                m.records,
+                sel.model.map_or("first".to_string(), |n| n.to_string()),
+                if left_out.is_empty() {
+                    "none".to_string()
+                } else {
+                    left_out.join(", ")
+                },
+                o.field.len(),
+                counts.join(", ")
+            );
+        }
     }
     Ok(())
 }

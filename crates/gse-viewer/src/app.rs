@@ -331,6 +331,10 @@ impl GseApp {
             Ok(()) => {
                 self.orbit = Orbit::from_camera(&self.editor.scene().camera);
                 self.message = Some(format!("opened {}", path.display()));
+                // A molecule file opens as a new scene that refers to it: saved beside it.
+                if gse_core::scene::is_molecule_file(&path) {
+                    self.path_text = path.with_extension("toml").display().to_string();
+                }
             }
             Err(e) => self.message = Some(e.to_string()),
         }

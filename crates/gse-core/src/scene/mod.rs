@@ -55,11 +55,13 @@
 //! is allowed: `scenes/x.toml:12:10: weight 1.5 is outside [-1, 1]`.
 
 mod error;
+mod molecule;
 mod raw;
 mod validate;
 mod write;
 
 pub use error::SceneError;
+pub use molecule::MoleculeSource;
 
 use crate::error::{ModelError, finite, finite_vec, within};
 use crate::object::AnyField;
@@ -381,6 +383,8 @@ pub struct Object {
     pub field: AnyField,
     /// Index into the scene's materials.
     pub material: usize,
+    /// The molecule file its atoms came from, if they did (what saving writes back).
+    pub source: Option<MoleculeSource>,
 }
 
 /// A validated scene.
@@ -399,10 +403,27 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Reads and validates a scene file.
+    /// Reads and validates a scene file — or, for a molecule file (`.pdb`, `.ent`, `.cif`,
+    /// `.mmcif`), the scene [`Scene::for_molecule`] makes of it.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        if is_molecule_file(path) {
+            return Scene::for_molecule(path);
+        }
         let text = std::fs::read_to_string(path)
             .map_err(|e| SceneError::file(path, format!("cannot be read: {e}")))?;
+        Scene::parse(&text, path)
+    }
+
+    /// A molecule file as a scene: one `[[blob]]` object of its atoms with the family's
+    /// defaults (POV-Ray's blob, radius 2·r_vdW, strength 1, threshold 0.6; hydrogens and
+    /// waters left out), the default camera framing it and the default light.
+    pub fn for_molecule(path: &Path) -> Result<Scene, SceneError> {
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        // Parsed as if the scene sat beside the file, so that the name resolves to it.
+        let text = format!("[[blob]]\npdb = {}\n", toml::Value::String(name));
         Scene::parse(&text, path)
     }
 
@@ -419,8 +440,15 @@ impl Scene {
     }
 
     /// Writes the scene to `path` atomically: to a temporary file beside it, then renamed, so
-    /// a failed save never leaves half a scene where a good one was.
+    /// a failed save never leaves half a scene where a good one was. A molecule file's name is
+    /// refused: the scene would overwrite the molecule it refers to.
     pub fn save(&self, path: &Path) -> Result<(), SceneError> {
+        if is_molecule_file(path) {
+            return Err(SceneError::file(
+                path,
+                "is a molecule file: save the scene as .toml (it refers to the molecule)",
+            ));
+        }
         let text = self.to_toml(path)?;
         let tmp = temp_path(path);
         let result = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
@@ -436,6 +464,15 @@ impl Scene {
             .get(object.material)
             .unwrap_or(&self.materials[0])
     }
+}
+
+/// Whether `path` names a molecule file by its extension.
+pub fn is_molecule_file(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+        ["pdb", "ent", "cif", "mmcif"]
+            .iter()
+            .any(|m| e.eq_ignore_ascii_case(m))
+    })
 }
 
 /// `dir/.name.tmp-<pid>` beside `path`: same file system, so the rename is atomic.

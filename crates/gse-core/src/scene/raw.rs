@@ -19,7 +19,9 @@ pub struct RawScene {
     /// The format version; files without it are version 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub format: Option<Spanned<i64>>,
-    pub camera: Spanned<RawCamera>,
+    /// Required unless an object is a molecule file, which a default camera then frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<Spanned<RawCamera>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub image: Option<RawImage>,
     #[serde(default, rename = "light", skip_serializing_if = "Vec::is_empty")]
@@ -162,8 +164,36 @@ pub struct RawBlinn {
     pub name: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub material: Option<Spanned<String>>,
-    pub threshold: SNum,
-    pub atoms: Spanned<Vec<Spanned<RawBlinnAtom>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threshold: Option<SNum>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atoms: Option<Spanned<Vec<Spanned<RawBlinnAtom>>>>,
+    /// A molecule file instead of `atoms`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pdb: Option<Spanned<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub molecule: Option<Spanned<RawMolecule>>,
+    /// Every atom's blobbiness, for a molecule file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blobbiness: Option<SNum>,
+}
+
+/// How a molecule file's atoms are chosen and sized (`molecule = { … }` beside `pdb`).
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawMolecule {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<Spanned<i64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hydrogens: Option<Spanned<bool>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waters: Option<Spanned<bool>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ligands: Option<Spanned<bool>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_scale: Option<SNum>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub radii: BTreeMap<String, SNum>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -184,7 +214,16 @@ pub struct RawCompact {
     pub material: Option<Spanned<String>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold: Option<SNum>,
-    pub atoms: Spanned<Vec<Spanned<RawCompactAtom>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub atoms: Option<Spanned<Vec<Spanned<RawCompactAtom>>>>,
+    /// A molecule file instead of `atoms`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pdb: Option<Spanned<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub molecule: Option<Spanned<RawMolecule>>,
+    /// Every atom's strength, for a molecule file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strength: Option<SNum>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]

@@ -1,6 +1,7 @@
 //! From the scene file as written (`raw`) to a validated [`Scene`], with every error placed at
 //! the value that caused it.
 
+use super::molecule::{self, MoleculeSource};
 use super::raw::*;
 use super::{
     Camera, ImageSettings, Light, LightKind, MAX_OBJECTS, Material, Object, Scene, SceneError,
@@ -78,7 +79,8 @@ pub fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
             return Err(cx.err(f.span(), why));
         }
     }
-    let camera = camera(&cx, &raw.camera)?;
+    // Without a [camera], a default one frames the objects, if they come from molecule files.
+    let given_camera = raw.camera.as_ref().map(|c| camera(&cx, c)).transpose()?;
     let image = match &raw.image {
         None => ImageSettings::DEFAULT,
         Some(img) => {
@@ -93,7 +95,7 @@ pub fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
                 value_or(&img.height, i64::from(d.height())),
                 value_or(&img.background, d.background()),
             );
-            cx.check(r, &spans, &raw.camera.span())?
+            cx.check(r, &spans, &raw.camera.as_ref().map_or(0..0, |c| c.span()))?
         }
     };
     let mut lights = raw
@@ -101,9 +103,6 @@ pub fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
         .iter()
         .map(|l| light(&cx, l))
         .collect::<Result<Vec<_>, _>>()?;
-    if lights.is_empty() {
-        lights.push(Light::default_for(&camera));
-    }
     let mut materials = vec![Material::default_material()];
     for (name, m) in &raw.materials {
         materials.push(material(&cx, name, m)?);
@@ -150,30 +149,43 @@ pub fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
             name: g.get_ref().name.clone(),
             field,
             material: material_ref(&g.get_ref().material)?,
+            source: None,
         });
     }
     for b in &raw.blinn {
-        let field = AnyField::Blinn(blinn(&cx, b)?);
+        let (field, source) = blinn(&cx, b)?;
         objects.push(Object {
             name: b.get_ref().name.clone(),
-            field,
+            field: AnyField::Blinn(field),
             material: material_ref(&b.get_ref().material)?,
+            source,
         });
     }
-    let soft = raw
-        .soft
-        .iter()
-        .map(|s| (s, compact(&cx, s).map(AnyField::Soft)));
-    let blob = raw
-        .blob
-        .iter()
-        .map(|s| (s, compact(&cx, s).map(AnyField::Blob)));
-    for (s, field) in soft.chain(blob) {
+    let soft = raw.soft.iter().map(|s| {
+        let made = compact(&cx, s, &molecule::SOFT);
+        (s, made.map(|(f, src)| (AnyField::Soft(f), src)))
+    });
+    let blob = raw.blob.iter().map(|s| {
+        let made = compact(&cx, s, &molecule::BLOB);
+        (s, made.map(|(f, src)| (AnyField::Blob(f), src)))
+    });
+    for (s, made) in soft.chain(blob) {
+        let (field, source) = made?;
         objects.push(Object {
             name: s.get_ref().name.clone(),
-            field: field?,
+            field,
             material: material_ref(&s.get_ref().material)?,
+            source,
         });
+    }
+    let camera = match given_camera {
+        Some(c) => c,
+        None if objects.iter().any(|o| o.source.is_some()) => molecule::framing_camera(&objects)
+            .map_err(|e| SceneError::file(file, format!("no default camera frames it: {e}")))?,
+        None => return Err(SceneError::file(file, "missing field `camera`")),
+    };
+    if lights.is_empty() {
+        lights.push(Light::default_for(&camera));
     }
     Ok(Scene {
         camera,
@@ -535,55 +547,165 @@ fn atom_list<R, A>(
     Ok(atoms)
 }
 
-fn blinn(cx: &Ctx, b: &Spanned<RawBlinn>) -> Result<BlinnBlobs, SceneError> {
-    let r = b.get_ref();
-    let atoms = atom_list(cx, r.atoms.get_ref(), |ar: &RawBlinnAtom| {
-        let atom = BlinnAtom::new(
-            DVec3::from_array(*ar.centre.get_ref()),
-            *ar.radius.get_ref(),
-            *ar.blobbiness.get_ref(),
-        );
-        let spans = [
-            ("centre", Some(ar.centre.span())),
-            ("radius", Some(ar.radius.span())),
-            ("blobbiness", Some(ar.blobbiness.span())),
-        ];
-        (atom, spans)
-    })?;
-    let spans = [
-        ("threshold", Some(r.threshold.span())),
-        ("atoms", Some(r.atoms.span())),
-    ];
-    cx.check(
-        BlinnBlobs::new(atoms, *r.threshold.get_ref()),
-        &spans,
-        &b.span(),
-    )
+/// Where an object's atoms come from: its `atoms` list, or a molecule file (each atom's centre
+/// and radius, and the file's source).
+enum AtomsFrom<'a, R> {
+    List(&'a Spanned<Vec<Spanned<R>>>),
+    Molecule(Vec<(DVec3, f64)>, MoleculeSource),
 }
 
-/// A `[[soft]]` or `[[blob]]` table: the falloff K is the family.
-fn compact<K: Falloff>(cx: &Ctx, s: &Spanned<RawCompact>) -> Result<CompactBlobs<K>, SceneError> {
-    let r = s.get_ref();
-    let atoms = atom_list(cx, r.atoms.get_ref(), |ar: &RawCompactAtom| {
-        let atom = CompactAtom::new(
-            DVec3::from_array(*ar.centre.get_ref()),
-            *ar.radius.get_ref(),
-            *ar.strength.get_ref(),
-        );
-        let spans = [
-            ("centre", Some(ar.centre.span())),
-            ("radius", Some(ar.radius.span())),
-            ("strength", Some(ar.strength.span())),
-        ];
-        (atom, spans)
-    })?;
+/// The keys a blob table has for its atoms: `atoms`, or `pdb` with `molecule` and the
+/// per-atom value `per_atom` (named `per_atom_key`), which only a molecule file may have.
+struct AtomKeys<'a, R> {
+    table: Span,
+    atoms: &'a Option<Spanned<Vec<Spanned<R>>>>,
+    pdb: &'a Option<Spanned<String>>,
+    molecule: &'a Option<Spanned<RawMolecule>>,
+    per_atom: &'a Option<SNum>,
+    per_atom_key: &'static str,
+}
+
+/// Exactly one of `atoms` and `pdb` (see [`AtomKeys`]).
+fn atoms_from<'a, R>(
+    cx: &Ctx,
+    k: AtomKeys<'a, R>,
+    defaults: &molecule::Defaults,
+) -> Result<AtomsFrom<'a, R>, SceneError> {
+    match (k.atoms, k.pdb) {
+        (Some(_), Some(p)) => Err(cx.err(p.span(), "pdb: give either atoms or pdb, not both")),
+        (None, None) => Err(cx.err(k.table, "needs atoms = [...], or pdb = a molecule file")),
+        (Some(list), None) => {
+            if let Some(m) = k.molecule {
+                return Err(cx.err(m.span(), "molecule is for a molecule file: add pdb = …"));
+            }
+            if let Some(v) = k.per_atom {
+                return Err(cx.err(
+                    v.span(),
+                    format!(
+                        "{} is for a molecule file (pdb); give each atom its own",
+                        k.per_atom_key
+                    ),
+                ));
+            }
+            Ok(AtomsFrom::List(list))
+        }
+        (None, Some(pdb)) => {
+            let per_atom = k.per_atom.as_ref().map(|v| *v.get_ref());
+            let (atoms, source) = molecule::load(
+                cx.file,
+                cx.text,
+                pdb,
+                k.molecule.as_ref(),
+                per_atom,
+                defaults,
+            )?;
+            Ok(AtomsFrom::Molecule(atoms, source))
+        }
+    }
+}
+
+fn blinn(
+    cx: &Ctx,
+    b: &Spanned<RawBlinn>,
+) -> Result<(BlinnBlobs, Option<MoleculeSource>), SceneError> {
+    let r = b.get_ref();
+    let keys = AtomKeys {
+        table: b.span(),
+        atoms: &r.atoms,
+        pdb: &r.pdb,
+        molecule: &r.molecule,
+        per_atom: &r.blobbiness,
+        per_atom_key: "blobbiness",
+    };
+    let d = &molecule::BLINN;
+    let (atoms, source) = match atoms_from(cx, keys, d)? {
+        AtomsFrom::List(list) => (
+            atom_list(cx, list.get_ref(), |ar: &RawBlinnAtom| {
+                let atom = BlinnAtom::new(
+                    DVec3::from_array(*ar.centre.get_ref()),
+                    *ar.radius.get_ref(),
+                    *ar.blobbiness.get_ref(),
+                );
+                let spans = [
+                    ("centre", Some(ar.centre.span())),
+                    ("radius", Some(ar.radius.span())),
+                    ("blobbiness", Some(ar.blobbiness.span())),
+                ];
+                (atom, spans)
+            })?,
+            None,
+        ),
+        AtomsFrom::Molecule(atoms, source) => {
+            let blobbiness = source.per_atom.unwrap_or(d.per_atom);
+            let spans = [("blobbiness", span_of(&r.blobbiness))];
+            let atoms = atoms
+                .into_iter()
+                .map(|(c, radius)| {
+                    cx.check(BlinnAtom::new(c, radius, blobbiness), &spans, &b.span())
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            (atoms, Some(source))
+        }
+    };
     let spans = [
         ("threshold", span_of(&r.threshold)),
-        ("atoms", Some(r.atoms.span())),
+        ("atoms", span_of(&r.atoms).or(span_of(&r.pdb))),
     ];
-    cx.check(
-        CompactBlobs::new(atoms, value_or(&r.threshold, K::DEFAULT_THRESHOLD)),
-        &spans,
-        &s.span(),
-    )
+    let threshold = value_or(&r.threshold, d.threshold);
+    let field = cx.check(BlinnBlobs::new(atoms, threshold), &spans, &b.span())?;
+    Ok((field, source))
+}
+
+/// A `[[soft]]` or `[[blob]]` table: the falloff K is the family, `d` its molecule defaults.
+fn compact<K: Falloff>(
+    cx: &Ctx,
+    s: &Spanned<RawCompact>,
+    d: &molecule::Defaults,
+) -> Result<(CompactBlobs<K>, Option<MoleculeSource>), SceneError> {
+    let r = s.get_ref();
+    let keys = AtomKeys {
+        table: s.span(),
+        atoms: &r.atoms,
+        pdb: &r.pdb,
+        molecule: &r.molecule,
+        per_atom: &r.strength,
+        per_atom_key: "strength",
+    };
+    let (atoms, source, default_threshold) = match atoms_from(cx, keys, d)? {
+        AtomsFrom::List(list) => (
+            atom_list(cx, list.get_ref(), |ar: &RawCompactAtom| {
+                let atom = CompactAtom::new(
+                    DVec3::from_array(*ar.centre.get_ref()),
+                    *ar.radius.get_ref(),
+                    *ar.strength.get_ref(),
+                );
+                let spans = [
+                    ("centre", Some(ar.centre.span())),
+                    ("radius", Some(ar.radius.span())),
+                    ("strength", Some(ar.strength.span())),
+                ];
+                (atom, spans)
+            })?,
+            None,
+            K::DEFAULT_THRESHOLD,
+        ),
+        AtomsFrom::Molecule(atoms, source) => {
+            let strength = source.per_atom.unwrap_or(d.per_atom);
+            let spans = [("strength", span_of(&r.strength))];
+            let atoms = atoms
+                .into_iter()
+                .map(|(c, radius)| {
+                    cx.check(CompactAtom::new(c, radius, strength), &spans, &s.span())
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            (atoms, Some(source), d.threshold)
+        }
+    };
+    let spans = [
+        ("threshold", span_of(&r.threshold)),
+        ("atoms", span_of(&r.atoms).or(span_of(&r.pdb))),
+    ];
+    let threshold = value_or(&r.threshold, default_threshold);
+    let field = cx.check(CompactBlobs::new(atoms, threshold), &spans, &s.span())?;
+    Ok((field, source))
 }

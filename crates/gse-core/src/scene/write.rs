@@ -2,7 +2,7 @@
 //! that what is written is exactly what is read.
 
 use super::raw::*;
-use super::{LightKind, Scene};
+use super::{LightKind, MoleculeSource, Scene};
 use crate::compact::{CompactBlobs, Falloff};
 use crate::model::{BumpFn, ShapeFamily};
 use crate::object::AnyField;
@@ -60,7 +60,7 @@ pub fn to_toml(scene: &Scene) -> Result<String, String> {
         .collect();
     let mut raw = RawScene {
         format: Some(s(super::FORMAT)),
-        camera: s(camera),
+        camera: Some(s(camera)),
         image: Some(image),
         lights,
         materials,
@@ -120,18 +120,56 @@ pub fn to_toml(scene: &Scene) -> Result<String, String> {
                         })
                     })
                     .collect();
+                let (atoms, pdb, molecule) = atoms_or_pdb(atoms, o.source.as_ref());
                 raw.blinn.push(s(RawBlinn {
                     name,
                     material,
-                    threshold: s(b.threshold()),
-                    atoms: s(atoms),
+                    threshold: Some(s(b.threshold())),
+                    atoms,
+                    pdb,
+                    molecule,
+                    // One blobbiness for every atom of a molecule (the editor may have set it).
+                    blobbiness: o.source.as_ref().map(|_| s(b.atoms()[0].blobbiness())),
                 }));
             }
-            AnyField::Soft(b) => raw.soft.push(s(compact(b, name, material))),
-            AnyField::Blob(b) => raw.blob.push(s(compact(b, name, material))),
+            AnyField::Soft(b) => raw
+                .soft
+                .push(s(compact(b, name, material, o.source.as_ref()))),
+            AnyField::Blob(b) => raw
+                .blob
+                .push(s(compact(b, name, material, o.source.as_ref()))),
         }
     }
     toml::to_string(&raw).map_err(|e| e.to_string())
+}
+
+/// An object's atoms as a list, or — when they came from a molecule file — that file and how
+/// its atoms were chosen and sized, the scene's reference rather than a copy.
+#[allow(clippy::type_complexity)]
+fn atoms_or_pdb<A>(
+    atoms: Vec<Spanned<A>>,
+    source: Option<&MoleculeSource>,
+) -> (
+    Option<Spanned<Vec<Spanned<A>>>>,
+    Option<Spanned<String>>,
+    Option<Spanned<RawMolecule>>,
+) {
+    let Some(m) = source else {
+        return (Some(s(atoms)), None, None);
+    };
+    let molecule = RawMolecule {
+        model: m.selection.model.map(s),
+        hydrogens: Some(s(m.selection.hydrogens)),
+        waters: Some(s(m.selection.waters)),
+        ligands: Some(s(m.selection.ligands)),
+        radius_scale: m.radius_scale.map(s),
+        radii: m
+            .radii
+            .iter()
+            .map(|(e, r)| (e.symbol().to_string(), s(*r)))
+            .collect(),
+    };
+    (None, Some(s(m.pdb.clone())), Some(s(molecule)))
 }
 
 /// A `[[soft]]` or `[[blob]]` table.
@@ -139,6 +177,7 @@ fn compact<K: Falloff>(
     b: &CompactBlobs<K>,
     name: Option<String>,
     material: Option<Spanned<String>>,
+    source: Option<&MoleculeSource>,
 ) -> RawCompact {
     let atoms = b
         .atoms()
@@ -151,10 +190,15 @@ fn compact<K: Falloff>(
             })
         })
         .collect();
+    let (atoms, pdb, molecule) = atoms_or_pdb(atoms, source);
     RawCompact {
         name,
         material,
         threshold: Some(s(b.threshold())),
-        atoms: s(atoms),
+        atoms,
+        pdb,
+        molecule,
+        // One strength for every atom of a molecule.
+        strength: source.map(|_| s(b.atoms()[0].strength())),
     }
 }
