@@ -254,19 +254,14 @@ pub enum TruthField {
         /// Centre, radius, blobbiness.
         atoms: Vec<(DVec3, f64, f64)>,
     },
-    /// Wyvill: threshold and atoms (centre, radius, strength).
-    Soft {
+    /// Wyvill's soft objects or POV-Ray's blob: threshold and atoms (centre, radius, strength).
+    Compact {
         /// T.
         threshold: f64,
         /// Centre, radius, strength.
         atoms: Vec<(DVec3, f64, f64)>,
-    },
-    /// POV-Ray's blob: threshold and atoms (centre, radius, strength).
-    Blob {
-        /// T.
-        threshold: f64,
-        /// Centre, radius, strength.
-        atoms: Vec<(DVec3, f64, f64)>,
+        /// POV-Ray's falloff (1 − q)², else Wyvill's C(q).
+        pov_ray: bool,
     },
 }
 
@@ -297,23 +292,22 @@ impl TruthField {
                     .map(|a| (a.centre_pos(), a.radius(), a.blobbiness()))
                     .collect(),
             },
-            AnyField::Soft(s) => TruthField::Soft {
-                threshold: s.threshold(),
-                atoms: s
-                    .atoms()
-                    .iter()
-                    .map(|a| (a.centre_pos(), a.radius(), a.strength()))
-                    .collect(),
-            },
-            AnyField::Blob(s) => TruthField::Blob {
-                threshold: s.threshold(),
-                atoms: s
-                    .atoms()
-                    .iter()
-                    .map(|a| (a.centre_pos(), a.radius(), a.strength()))
-                    .collect(),
-            },
+            AnyField::Soft(s) => TruthField::compact(s, false),
+            AnyField::Blob(s) => TruthField::compact(s, true),
         })
+    }
+
+    /// The truth's copy of a compact-support field.
+    fn compact<K: gse_core::Falloff>(s: &gse_core::CompactBlobs<K>, pov_ray: bool) -> TruthField {
+        TruthField::Compact {
+            threshold: s.threshold(),
+            atoms: s
+                .atoms()
+                .iter()
+                .map(|a| (a.centre_pos(), a.radius(), a.strength()))
+                .collect(),
+            pov_ray,
+        }
     }
 
     /// F over x = o + t·v for t in `t`, by the natural interval extension of SPEC's formulas.
@@ -383,34 +377,29 @@ impl TruthField {
                 }
                 f
             }
-            TruthField::Soft { threshold, atoms } => {
+            TruthField::Compact {
+                threshold,
+                atoms,
+                pov_ray,
+            } => {
                 let mut f = Hp::point(*threshold);
                 for (c, r, s) in atoms {
                     let q = dist_sq(*c)
                         .div_pos(&Hp::point(*r))
                         .div_pos(&Hp::point(*r))
                         .min(&Hp::point(1.0));
-                    // The monomial form, deliberately not the engine's factored one.
                     let q2 = q.sqr();
-                    let q3 = q2.mul(&q);
-                    let c9 = Hp::point(9.0)
-                        .sub(&q.scale(22.0))
-                        .add(&q2.scale(17.0))
-                        .sub(&q3.scale(4.0));
-                    let c = c9.div_pos(&Hp::point(9.0));
-                    f = f.sub(&c.scale(*s));
-                }
-                f
-            }
-            TruthField::Blob { threshold, atoms } => {
-                let mut f = Hp::point(*threshold);
-                for (c, r, s) in atoms {
-                    let q = dist_sq(*c)
-                        .div_pos(&Hp::point(*r))
-                        .div_pos(&Hp::point(*r))
-                        .min(&Hp::point(1.0));
-                    // 1 − 2q + q², the expanded form, not the engine's (1 − q)².
-                    let k = Hp::point(1.0).sub(&q.scale(2.0)).add(&q.sqr());
+                    // The expanded forms, deliberately not the engine's factored ones.
+                    let k = if *pov_ray {
+                        Hp::point(1.0).sub(&q.scale(2.0)).add(&q2)
+                    } else {
+                        let q3 = q2.mul(&q);
+                        Hp::point(9.0)
+                            .sub(&q.scale(22.0))
+                            .add(&q2.scale(17.0))
+                            .sub(&q3.scale(4.0))
+                            .div_pos(&Hp::point(9.0))
+                    };
                     f = f.sub(&k.scale(*s));
                 }
                 f

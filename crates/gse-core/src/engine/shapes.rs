@@ -450,6 +450,35 @@ impl TermShape for BlinnTerm {
     }
 }
 
+/// The ranges of a compact-support falloff K and its K' over [lo, hi], from `k_dk` (K and K'
+/// on [0, 1]) at the ends: K decreasing and K' increasing on [0, 1], both 0 from 1 on (Wyvill's
+/// and POV-Ray's). Each bound is widened by `err` relative and 2⁻¹⁰⁷⁴, then one ulp; from
+/// s = 1 on the bounds are the exact 0, by a select (widening 0 makes subnormals, which are
+/// slow).
+#[inline(always)]
+fn falloff_ranges(k_dk: impl Fn(f64) -> (f64, f64), err: f64, lo: f64, hi: f64) -> (Span, Span) {
+    let ((k_a, d_a), (k_b, d_b)) = (k_dk(lo.min(1.0)), k_dk(hi.min(1.0)));
+    let w = |x: f64, up: bool| widen_by(x, err, ETA, up);
+    let past = hi >= 1.0;
+    (
+        (
+            if past { 0.0 } else { w(k_b, false).max(0.0) },
+            w(k_a, true),
+        ),
+        (
+            w(d_a, false),
+            if past { 0.0 } else { w(d_b, true).min(0.0) },
+        ),
+    )
+}
+
+/// [`falloff_ranges`]' range of K alone, from `k`.
+#[inline(always)]
+fn falloff_value_range(k: impl Fn(f64) -> f64, err: f64, lo: f64, hi: f64) -> Span {
+    let w = |x: f64, up: bool| widen_by(x, err, ETA, up);
+    (w(k(hi.min(1.0)), false).max(0.0), w(k(lo.min(1.0)), true))
+}
+
 /// Wyvill's soft objects: h(s) = C(min(s, 1)), C(q) = (1 − q)² (9 − 4q) / 9, s = r²/R²
 /// (F = T − Σ s_i h_i). See the module docs for its rounding.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -484,31 +513,12 @@ impl TermShape for WyvillTerm {
 
     #[inline(always)]
     fn ranges(&self, _: (), lo: f64, hi: f64) -> (Span, Span) {
-        // C decreasing, C' increasing on [0, 1]; both constant (0) beyond.
-        let ((c_a, d_a), (c_b, d_b)) = (Self::c_dc(lo.min(1.0)), Self::c_dc(hi.min(1.0)));
-        let w = |x: f64, up: bool| widen_by(x, WYVILL_ERR, ETA, up);
-        // From s = 1 on, C = C' = 0 exactly, and so are the bounds they are clamped to; the
-        // widening is then skipped (by a select: widening 0 makes subnormals, which are slow).
-        let past = hi >= 1.0;
-        (
-            (
-                if past { 0.0 } else { w(c_b, false).max(0.0) },
-                w(c_a, true),
-            ),
-            (
-                w(d_a, false),
-                if past { 0.0 } else { w(d_b, true).min(0.0) },
-            ),
-        )
+        falloff_ranges(Self::c_dc, WYVILL_ERR, lo, hi)
     }
 
     #[inline(always)]
     fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
-        let w = |x: f64, up: bool| widen_by(x, WYVILL_ERR, ETA, up);
-        (
-            w(Self::c(hi.min(1.0)), false).max(0.0),
-            w(Self::c(lo.min(1.0)), true),
-        )
+        falloff_value_range(Self::c, WYVILL_ERR, lo, hi)
     }
 
     #[inline(always)]
@@ -550,30 +560,12 @@ impl TermShape for PovBlobTerm {
 
     #[inline(always)]
     fn ranges(&self, _: (), lo: f64, hi: f64) -> (Span, Span) {
-        // h decreasing, h' increasing on [0, 1]; both 0 from s = 1 on (as for Wyvill, where
-        // the widening is skipped by a select).
-        let ((h_a, d_a), (h_b, d_b)) = (Self::h_dh(lo.min(1.0)), Self::h_dh(hi.min(1.0)));
-        let w = |x: f64, up: bool| widen_by(x, POV_BLOB_ERR, ETA, up);
-        let past = hi >= 1.0;
-        (
-            (
-                if past { 0.0 } else { w(h_b, false).max(0.0) },
-                w(h_a, true),
-            ),
-            (
-                w(d_a, false),
-                if past { 0.0 } else { w(d_b, true).min(0.0) },
-            ),
-        )
+        falloff_ranges(Self::h_dh, POV_BLOB_ERR, lo, hi)
     }
 
     #[inline(always)]
     fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
-        let w = |x: f64, up: bool| widen_by(x, POV_BLOB_ERR, ETA, up);
-        (
-            w(Self::h_dh(hi.min(1.0)).0, false).max(0.0),
-            w(Self::h_dh(lo.min(1.0)).0, true),
-        )
+        falloff_value_range(|q| Self::h_dh(q).0, POV_BLOB_ERR, lo, hi)
     }
 
     #[inline(always)]

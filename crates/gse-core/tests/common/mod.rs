@@ -6,8 +6,8 @@
 
 use glam::DVec3;
 use gse_core::{
-    AnyField, BlinnAtom, BlinnBlobs, BlobAtom, BumpFn, GravityPoint, GseModel, PovBlob, Ray,
-    Ripple, ShapeFamily, ShapeFn, SoftAtom, SoftObjects,
+    AnyField, BlinnAtom, BlinnBlobs, BumpFn, CompactAtom, CompactBlobs, Falloff, GravityPoint,
+    GseModel, Ray, Ripple, ShapeFamily, ShapeFn,
 };
 use gse_interval::Interval;
 use proptest::prelude::*;
@@ -74,21 +74,8 @@ pub fn blinn_model() -> impl Strategy<Value = BlinnBlobs> {
         })
 }
 
-pub fn soft_model() -> impl Strategy<Value = SoftObjects> {
-    (
-        prop::collection::vec((vec3(1.0), 0.2..1.5f64, -1.0..2.0f64), 1..32),
-        0.1..1.0f64,
-    )
-        .prop_map(|(atoms, t)| {
-            let atoms = atoms
-                .into_iter()
-                .map(|(c, r, s)| SoftAtom::new(c, r, s).unwrap())
-                .collect();
-            SoftObjects::new(atoms, t).unwrap()
-        })
-}
-
-pub fn pov_blob_model() -> impl Strategy<Value = PovBlob> {
+/// A compact-support field of the falloff K (Wyvill's, POV-Ray's), strengths of both signs.
+pub fn compact_model<K: Falloff>() -> impl Strategy<Value = CompactBlobs<K>> {
     (
         prop::collection::vec((vec3(1.0), 0.2..1.5f64, -1.0..2.0f64), 1..32),
         0.1..1.5f64,
@@ -96,9 +83,9 @@ pub fn pov_blob_model() -> impl Strategy<Value = PovBlob> {
         .prop_map(|(atoms, t)| {
             let atoms = atoms
                 .into_iter()
-                .map(|(c, r, s)| BlobAtom::new(c, r, s).unwrap())
+                .map(|(c, r, s)| CompactAtom::new(c, r, s).unwrap())
                 .collect();
-            PovBlob::new(atoms, t).unwrap()
+            CompactBlobs::new(atoms, t).unwrap()
         })
 }
 
@@ -106,8 +93,8 @@ pub fn any_field() -> impl Strategy<Value = AnyField> {
     prop_oneof![
         2 => gse_model().prop_map(AnyField::Gse),
         1 => blinn_model().prop_map(AnyField::Blinn),
-        1 => soft_model().prop_map(AnyField::Soft),
-        1 => pov_blob_model().prop_map(AnyField::Blob),
+        1 => compact_model().prop_map(AnyField::Soft),
+        1 => compact_model().prop_map(AnyField::Blob),
     ]
 }
 
