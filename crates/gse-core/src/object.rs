@@ -1,6 +1,7 @@
 //! `AnyField`: one of the four kinds of field, dispatched without a virtual call so that the
 //! solver's inner loop stays monomorphic.
 
+use crate::atoms::Atom;
 use crate::blinn::BlinnBlobs;
 use crate::bounds::Bounds;
 use crate::compact::{PovBlob, SoftObjects};
@@ -61,6 +62,23 @@ impl AnyField {
             AnyField::Blinn(m) => m.atoms().len(),
             AnyField::Soft(m) => m.atoms().len(),
             AnyField::Blob(m) => m.atoms().len(),
+        }
+    }
+
+    /// Calls `f(i, term)` with each atom's term at `x`: how much of the field atom i makes there
+    /// (Blinn: T·e^{B(r²/R² − 1)}; Wyvill and POV-Ray: s_i·K(r²/R²), 0 beyond R). A GSE model
+    /// has no atoms and calls nothing. A surface colour blends its atoms' colours by these.
+    pub fn for_each_atom_term(&self, x: DVec3, mut f: impl FnMut(usize, f64)) {
+        fn each<A: Atom>(atoms: &[A], x: DVec3, f: &mut impl FnMut(usize, f64)) {
+            for (i, a) in atoms.iter().enumerate() {
+                f(i, a.term((x - a.centre()).length_squared()));
+            }
+        }
+        match self {
+            AnyField::Gse(_) => {}
+            AnyField::Blinn(m) => each(m.atoms(), x, &mut f),
+            AnyField::Soft(m) => each(m.atoms(), x, &mut f),
+            AnyField::Blob(m) => each(m.atoms(), x, &mut f),
         }
     }
 

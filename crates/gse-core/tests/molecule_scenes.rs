@@ -63,6 +63,20 @@ fn settings_choose_and_size_the_atoms() {
     assert_eq!(radii, [1.5 * 1.55, 3.0, 3.0, 1.5 * 1.52]);
     assert!(b.atoms().iter().all(|a| a.strength() == 2.0));
     assert_eq!(b.threshold(), 0.5);
+    let source = s.objects[0].source.as_ref().unwrap();
+    assert!(
+        source.by_element,
+        "coloured by element unless told otherwise"
+    );
+    let symbols: Vec<&str> = source.elements.iter().map(|e| e.symbol()).collect();
+    assert_eq!(symbols, ["N", "C", "C", "O"]);
+    let plain = parse(&format!(
+        "{CAMERA}[[soft]]\npdb = \"mixed.pdb\"\ncolour = \"material\"\n"
+    ))
+    .unwrap();
+    assert!(!plain.objects[0].source.as_ref().unwrap().by_element);
+    let saved = plain.to_toml(Path::new("x.toml")).unwrap();
+    assert!(saved.contains("colour = \"material\""), "{saved}");
 }
 
 #[test]
@@ -133,6 +147,14 @@ fn mixing_or_missing_atoms_is_a_located_error() {
         (
             format!("[[blob]]\n{atom}\n"),
             "scene.toml: missing field `camera`",
+        ),
+        (
+            format!("{CAMERA}[[blob]]\npdb = \"1hvr.pdb\"\ncolour = \"rainbow\"\n"),
+            "colour \"rainbow\" is not a colouring (element | material)",
+        ),
+        (
+            format!("{CAMERA}[[blob]]\n{atom}\ncolour = \"element\"\n"),
+            "colour is for a molecule file (pdb); other objects take their material's",
         ),
     ];
     for (text, want) in cases {

@@ -66,7 +66,7 @@ pub fn shade(
     let (x, n) = (s.x, s.normal);
     let object = &world.objects()[s.object];
     let m = &object.material;
-    let albedo = DVec3::from_array(m.colour());
+    let albedo = object.albedo(x);
     let mut colour = albedo * m.ambient();
     let eye = -s.view.normalize();
     let origin = x + n * shadow_offset(object.field.feature_size(), s);

@@ -77,6 +77,28 @@ pub struct WorldObject {
     pub region: Region,
     /// Its material.
     pub material: Material,
+    /// Each atom's colour, when the surface blends them (a molecule coloured by element).
+    pub atom_colours: Option<Vec<[f64; 3]>>,
+}
+
+impl WorldObject {
+    /// The surface colour at `x`: the material's, or — coloured by element — its atoms' colours
+    /// blended by how much of the field each makes at `x` (only atoms that add to it; the
+    /// material's where none does), so that colours meet without seams where atoms fuse.
+    pub fn albedo(&self, x: DVec3) -> DVec3 {
+        let plain = DVec3::from_array(self.material.colour());
+        let Some(colours) = &self.atom_colours else {
+            return plain;
+        };
+        let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
+        self.field.for_each_atom_term(x, |i, w| {
+            if w > 0.0 {
+                sum += DVec3::from_array(colours[i]) * w;
+                weight += w;
+            }
+        });
+        if weight > 0.0 { sum / weight } else { plain }
+    }
 }
 
 /// A ray's meeting with a surface.
@@ -109,6 +131,11 @@ impl World {
                 root: RootFn::of(&o.field),
                 region: Region::of(&o.field),
                 material: scene.material_of(o).clone(),
+                atom_colours: o
+                    .source
+                    .as_ref()
+                    .filter(|m| m.by_element)
+                    .map(|m| m.elements.iter().map(|e| e.cpk_colour()).collect()),
             })
             .collect();
         let balls = objects.iter().map(|o| o.region.enclosing_ball()).collect();

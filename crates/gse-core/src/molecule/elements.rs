@@ -55,6 +55,34 @@ const BONDI: [(&str, f64); 38] = [
     ("U", 1.86),
 ];
 
+/// Jmol's CPK colours (sRGB, 0–255) of the elements proteins, nucleic acids and their ligands
+/// are mostly made of; every other element takes [`OTHER_CPK`].
+const CPK: [(&str, [u8; 3]); 20] = [
+    ("H", [255, 255, 255]),
+    ("C", [144, 144, 144]),
+    ("N", [48, 80, 248]),
+    ("O", [255, 13, 13]),
+    ("F", [144, 224, 80]),
+    ("Na", [171, 92, 242]),
+    ("Mg", [138, 255, 0]),
+    ("P", [255, 128, 0]),
+    ("S", [255, 255, 48]),
+    ("Cl", [31, 240, 31]),
+    ("K", [143, 64, 212]),
+    ("Ca", [61, 255, 0]),
+    ("Mn", [156, 122, 199]),
+    ("Fe", [224, 102, 51]),
+    ("Co", [240, 144, 160]),
+    ("Ni", [80, 208, 80]),
+    ("Cu", [200, 128, 51]),
+    ("Zn", [125, 128, 176]),
+    ("Se", [255, 161, 0]),
+    ("Br", [166, 41, 41]),
+];
+
+/// The colour of an element [`CPK`] does not list: Jmol's pink for the unusual.
+const OTHER_CPK: [u8; 3] = [255, 20, 147];
+
 /// The radius of an element Bondi does not give (iron, calcium, …), in Å: the size of his
 /// largest common ones. Scenes may set any element's radius (`radii = { Fe = 1.9 }`).
 pub const FALLBACK_RADIUS: f64 = 2.0;
@@ -93,6 +121,23 @@ impl Element {
     pub fn vdw_radius(self) -> f64 {
         self.bondi_radius().unwrap_or(FALLBACK_RADIUS)
     }
+
+    /// Its CPK colour (Jmol's palette), in linear RGB as materials take colours: carbon grey,
+    /// nitrogen blue, oxygen red, sulfur yellow, …; pink for an element the palette leaves out.
+    pub fn cpk_colour(self) -> [f64; 3] {
+        let srgb = CPK
+            .iter()
+            .find(|(s, _)| *s == self.0)
+            .map_or(OTHER_CPK, |(_, c)| *c);
+        srgb.map(|c| {
+            let s = f64::from(c) / 255.0;
+            if s <= 0.04045 {
+                s / 12.92
+            } else {
+                ((s + 0.055) / 1.055).powf(2.4)
+            }
+        })
+    }
 }
 
 impl std::fmt::Display for Element {
@@ -125,7 +170,12 @@ mod tests {
             Element::from_symbol("Fe").unwrap().vdw_radius(),
             FALLBACK_RADIUS
         );
-        // Every Bondi entry is an element.
+        // Every Bondi and CPK entry is an element.
         assert!(BONDI.iter().all(|(s, _)| Element::from_symbol(s).is_some()));
+        assert!(CPK.iter().all(|(s, _)| Element::from_symbol(s).is_some()));
+        // Linear light: sRGB 144 is 0.279; white stays 1.
+        let c = Element::from_symbol("C").unwrap().cpk_colour();
+        assert!((c[0] - 0.2789).abs() < 1e-3, "{c:?}");
+        assert_eq!(Element::from_symbol("H").unwrap().cpk_colour(), [1.0; 3]);
     }
 }

@@ -33,6 +33,11 @@ pub struct MoleculeSource {
     pub per_atom: Option<f64>,
     /// The selected atoms by element.
     pub counts: BTreeMap<Element, usize>,
+    /// Each atom's element, in the object's atom order.
+    pub elements: Vec<Element>,
+    /// Whether the surface takes its atoms' CPK colours (`colour = "element"`, the default)
+    /// rather than the material's.
+    pub by_element: bool,
     /// The file's `ATOM`/`HETATM` records.
     pub records: usize,
 }
@@ -70,6 +75,7 @@ pub(super) fn load(
     text: &str,
     pdb: &Spanned<String>,
     options: Option<&Spanned<RawMolecule>>,
+    o_colour: Option<&Spanned<String>>,
     per_atom: Option<f64>,
     defaults: &Defaults,
 ) -> Result<(Vec<(DVec3, f64)>, MoleculeSource), SceneError> {
@@ -102,6 +108,19 @@ pub(super) fn load(
         return Err(at(span.clone(), format!("radius_scale {s} must be > 0")));
     }
     let path = file.parent().unwrap_or(Path::new("")).join(pdb.get_ref());
+    let by_element = match o_colour {
+        None => true,
+        Some(c) => match c.get_ref().as_str() {
+            "element" => true,
+            "material" => false,
+            other => {
+                return Err(at(
+                    c.span(),
+                    format!("colour \"{other}\" is not a colouring (element | material)"),
+                ));
+            }
+        },
+    };
     let molecule = Molecule::read(&path, &selection)?;
     let k = scale.as_ref().map_or(defaults.radius_scale, |(s, _)| *s);
     let atoms = molecule
@@ -122,6 +141,8 @@ pub(super) fn load(
         radii,
         per_atom,
         counts: molecule.counts(),
+        elements: molecule.atoms.iter().map(|a| a.element).collect(),
+        by_element,
         records: molecule.records,
     };
     Ok((atoms, source))

@@ -176,6 +176,9 @@ pub struct RawBlinn {
     /// Every atom's blobbiness, for a molecule file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub blobbiness: Option<SNum>,
+    /// `element` or `material`, for a molecule file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub colour: Option<Spanned<String>>,
 }
 
 /// How a molecule file's atoms are chosen and sized (`molecule = { … }` beside `pdb`).
@@ -224,6 +227,9 @@ pub struct RawCompact {
     /// Every atom's strength, for a molecule file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub strength: Option<SNum>,
+    /// `element` or `material`, for a molecule file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub colour: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]

@@ -563,6 +563,7 @@ struct AtomKeys<'a, R> {
     molecule: &'a Option<Spanned<RawMolecule>>,
     per_atom: &'a Option<SNum>,
     per_atom_key: &'static str,
+    colour: &'a Option<Spanned<String>>,
 }
 
 /// Exactly one of `atoms` and `pdb` (see [`AtomKeys`]).
@@ -577,6 +578,12 @@ fn atoms_from<'a, R>(
         (Some(list), None) => {
             if let Some(m) = k.molecule {
                 return Err(cx.err(m.span(), "molecule is for a molecule file: add pdb = …"));
+            }
+            if let Some(c) = k.colour {
+                return Err(cx.err(
+                    c.span(),
+                    "colour is for a molecule file (pdb); other objects take their material's",
+                ));
             }
             if let Some(v) = k.per_atom {
                 return Err(cx.err(
@@ -596,6 +603,7 @@ fn atoms_from<'a, R>(
                 cx.text,
                 pdb,
                 k.molecule.as_ref(),
+                k.colour.as_ref(),
                 per_atom,
                 defaults,
             )?;
@@ -616,6 +624,7 @@ fn blinn(
         molecule: &r.molecule,
         per_atom: &r.blobbiness,
         per_atom_key: "blobbiness",
+        colour: &r.colour,
     };
     let d = &molecule::BLINN;
     let (atoms, source) = match atoms_from(cx, keys, d)? {
@@ -670,6 +679,7 @@ fn compact<K: Falloff>(
         molecule: &r.molecule,
         per_atom: &r.strength,
         per_atom_key: "strength",
+        colour: &r.colour,
     };
     let (atoms, source, default_threshold) = match atoms_from(cx, keys, d)? {
         AtomsFrom::List(list) => (

@@ -130,6 +130,7 @@ pub fn to_toml(scene: &Scene) -> Result<String, String> {
                     molecule,
                     // One blobbiness for every atom of a molecule (the editor may have set it).
                     blobbiness: o.source.as_ref().map(|_| s(b.atoms()[0].blobbiness())),
+                    colour: colouring(o.source.as_ref()),
                 }));
             }
             AnyField::Soft(b) => raw
@@ -172,6 +173,11 @@ fn atoms_or_pdb<A>(
     (None, Some(s(m.pdb.clone())), Some(s(molecule)))
 }
 
+/// A molecule object's `colour`.
+fn colouring(source: Option<&MoleculeSource>) -> Option<Spanned<String>> {
+    source.map(|m| s(if m.by_element { "element" } else { "material" }.to_string()))
+}
+
 /// A `[[soft]]` or `[[blob]]` table.
 fn compact<K: Falloff>(
     b: &CompactBlobs<K>,
@@ -200,5 +206,6 @@ fn compact<K: Falloff>(
         molecule,
         // One strength for every atom of a molecule.
         strength: source.map(|_| s(b.atoms()[0].strength())),
+        colour: colouring(source),
     }
 }
