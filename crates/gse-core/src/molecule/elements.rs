@@ -92,10 +92,13 @@ pub const FALLBACK_RADIUS: f64 = 2.0;
 pub struct Element(&'static str);
 
 impl Element {
-    /// The element a symbol names, in any capitalisation (`ZN`, `zn`, `Zn`); `None` for a
-    /// symbol that is no element.
+    /// The element a symbol names, in any capitalisation (`ZN`, `zn`, `Zn`), deuterium's `D`
+    /// as hydrogen; `None` for a symbol that is no element.
     pub fn from_symbol(symbol: &str) -> Option<Element> {
         let s = symbol.trim();
+        if s.eq_ignore_ascii_case("D") {
+            return Some(Element("H"));
+        }
         SYMBOLS
             .iter()
             .find(|e| e.eq_ignore_ascii_case(s))
@@ -107,7 +110,7 @@ impl Element {
         self.0
     }
 
-    /// Hydrogen or deuterium (which files write as `D`).
+    /// Hydrogen (deuterium included: [`Element::from_symbol`] reads `D` as hydrogen).
     pub fn is_hydrogen(self) -> bool {
         self.0 == "H"
     }
@@ -155,6 +158,7 @@ mod tests {
         assert_eq!(Element::from_symbol("ZN").unwrap().symbol(), "Zn");
         assert_eq!(Element::from_symbol(" c").unwrap().symbol(), "C");
         assert!(Element::from_symbol("Xx").is_none());
+        assert!(Element::from_symbol("D").unwrap().is_hydrogen(), "deuterium");
         assert!(Element::from_symbol("").is_none());
         for (s, r) in [
             ("C", 1.70),
