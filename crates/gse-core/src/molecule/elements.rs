@@ -158,7 +158,10 @@ mod tests {
         assert_eq!(Element::from_symbol("ZN").unwrap().symbol(), "Zn");
         assert_eq!(Element::from_symbol(" c").unwrap().symbol(), "C");
         assert!(Element::from_symbol("Xx").is_none());
-        assert!(Element::from_symbol("D").unwrap().is_hydrogen(), "deuterium");
+        assert!(
+            Element::from_symbol("D").unwrap().is_hydrogen(),
+            "deuterium"
+        );
         assert!(Element::from_symbol("").is_none());
         for (s, r) in [
             ("C", 1.70),
