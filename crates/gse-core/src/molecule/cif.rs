@@ -80,10 +80,8 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Source, SceneError> {
                         let (x, y, z) = atom.pos();
                         seen.push((atom.serial_number(), out.records.len()));
                         out.records.push(Record {
-                            line: 0,
                             model: model.serial_number() as i64,
                             hetero: atom.hetero(),
-                            name: atom.name().to_string(),
                             alt,
                             residue: conformer.name().to_string(),
                             chain: chain.id().to_string(),

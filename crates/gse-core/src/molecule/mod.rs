@@ -24,14 +24,11 @@ use glam::DVec3;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// One `ATOM`/`HETATM` record, as either format gives it.
-#[derive(Clone, Debug, PartialEq)]
+/// One `ATOM`/`HETATM` record, as either format gives it: what the selection needs of it.
+#[derive(Debug)]
 pub(crate) struct Record {
-    /// Its line in the file (0 where the reader does not know it).
-    line: usize,
     model: i64,
     hetero: bool,
-    name: String,
     alt: char,
     residue: String,
     chain: String,
@@ -149,21 +146,6 @@ impl Molecule {
             *out.entry(a.element).or_insert(0) += 1;
         }
         out
-    }
-
-    /// The centre and radius of the ball around every atom centre.
-    pub fn extent(&self) -> (DVec3, f64) {
-        let (lo, hi) = self.atoms.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), a| (lo.min(a.position), hi.max(a.position)),
-        );
-        let centre = (lo + hi) * 0.5;
-        let radius = self
-            .atoms
-            .iter()
-            .map(|a| (a.position - centre).length())
-            .fold(0.0, f64::max);
-        (centre, radius)
     }
 }
 

@@ -45,7 +45,7 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Source, SceneError> {
             )),
             r @ ("ATOM" | "HETATM") => {
                 out.records
-                    .push(atom(line, n, model, r == "HETATM", &err, &whole)?)
+                    .push(atom(line, model, r == "HETATM", &err, &whole)?)
             }
             _ => {}
         }
@@ -61,7 +61,6 @@ fn columns(line: &str, from: usize, to: usize) -> &str {
 /// One `ATOM` or `HETATM` line.
 fn atom(
     line: &str,
-    n: usize,
     model: i64,
     hetero: bool,
     err: &dyn Fn(usize, String) -> SceneError,
@@ -114,10 +113,8 @@ fn atom(
         })?
     };
     Ok(Record {
-        line: n,
         model,
         hetero,
-        name: name.trim().to_string(),
         alt: field(17, 17).chars().next().unwrap_or(' '),
         residue: field(18, 20).trim().to_string(),
         chain: format!("{:1}", field(22, 22)),
