@@ -171,6 +171,21 @@ impl BlinnBlobs {
     pub fn threshold(&self) -> f64 {
         self.threshold
     }
+
+    /// The same atoms with threshold `t` (each atom's cut-off is worked out again).
+    pub fn with_threshold(&self, t: f64) -> Result<BlinnBlobs, ModelError> {
+        BlinnBlobs::new(self.atoms.clone(), t)
+    }
+
+    /// The same atoms, every one with blobbiness `b`.
+    pub fn with_blobbiness(&self, b: f64) -> Result<BlinnBlobs, ModelError> {
+        let atoms = self
+            .atoms
+            .iter()
+            .map(|a| BlinnAtom::new(a.centre, a.radius, b))
+            .collect::<Result<_, _>>()?;
+        BlinnBlobs::new(atoms, self.threshold)
+    }
 }
 
 impl Formula for BlinnBlobs {

@@ -170,6 +170,21 @@ impl<K: Falloff> CompactBlobs<K> {
     pub fn threshold(&self) -> f64 {
         self.threshold
     }
+
+    /// The same atoms with threshold `t`.
+    pub fn with_threshold(&self, t: f64) -> Result<Self, ModelError> {
+        CompactBlobs::new(self.atoms.clone(), t)
+    }
+
+    /// The same atoms, every one with strength `s`.
+    pub fn with_strength(&self, s: f64) -> Result<Self, ModelError> {
+        let atoms = self
+            .atoms
+            .iter()
+            .map(|a| CompactAtom::new(a.centre, a.radius, s))
+            .collect::<Result<_, _>>()?;
+        CompactBlobs::new(atoms, self.threshold)
+    }
 }
 
 impl<K: Falloff> Formula for CompactBlobs<K> {

@@ -5,6 +5,7 @@ use crate::atoms::Atom;
 use crate::blinn::BlinnBlobs;
 use crate::bounds::Bounds;
 use crate::compact::{PovBlob, SoftObjects};
+use crate::error::ModelError;
 use crate::field::{Enclosure, Field};
 use crate::model::GseModel;
 use crate::ray::Ray;
@@ -88,6 +89,70 @@ impl AnyField {
     }
 }
 
+/// The atom families' global parameters, which the editor changes for a whole object: the
+/// threshold and the per-atom parameter (Blinn's blobbiness, a compact family's strength).
+/// A GSE model has neither: its surface is F = 0 and its points' weights are its own.
+impl AnyField {
+    /// The threshold T the surface is at; `None` for a GSE model.
+    pub fn threshold(&self) -> Option<f64> {
+        match self {
+            AnyField::Gse(_) => None,
+            AnyField::Blinn(m) => Some(m.threshold()),
+            AnyField::Soft(m) => Some(m.threshold()),
+            AnyField::Blob(m) => Some(m.threshold()),
+        }
+    }
+
+    /// The same field at threshold `t`, validated as a scene file's value is.
+    pub fn with_threshold(&self, t: f64) -> Result<AnyField, ModelError> {
+        Ok(match self {
+            AnyField::Gse(_) => return Err(no_atoms("threshold")),
+            AnyField::Blinn(m) => AnyField::Blinn(m.with_threshold(t)?),
+            AnyField::Soft(m) => AnyField::Soft(m.with_threshold(t)?),
+            AnyField::Blob(m) => AnyField::Blob(m.with_threshold(t)?),
+        })
+    }
+
+    /// The per-atom parameter's name (`blobbiness` or `strength`, as in scene files) and the
+    /// value every atom has, when they all have the same (a molecule's atoms always do);
+    /// `None` for a GSE model or atoms that differ.
+    pub fn shared_atom_parameter(&self) -> Option<(&'static str, f64)> {
+        fn shared(mut values: impl Iterator<Item = f64>) -> Option<f64> {
+            let first = values.next()?;
+            values.all(|v| v == first).then_some(first)
+        }
+        match self {
+            AnyField::Gse(_) => None,
+            AnyField::Blinn(m) => {
+                shared(m.atoms().iter().map(|a| a.blobbiness())).map(|v| ("blobbiness", v))
+            }
+            AnyField::Soft(m) => {
+                shared(m.atoms().iter().map(|a| a.strength())).map(|v| ("strength", v))
+            }
+            AnyField::Blob(m) => {
+                shared(m.atoms().iter().map(|a| a.strength())).map(|v| ("strength", v))
+            }
+        }
+    }
+
+    /// The same field with every atom's blobbiness or strength `v`.
+    pub fn with_atom_parameter(&self, v: f64) -> Result<AnyField, ModelError> {
+        Ok(match self {
+            AnyField::Gse(_) => return Err(no_atoms("atoms")),
+            AnyField::Blinn(m) => AnyField::Blinn(m.with_blobbiness(v)?),
+            AnyField::Soft(m) => AnyField::Soft(m.with_strength(v)?),
+            AnyField::Blob(m) => AnyField::Blob(m.with_strength(v)?),
+        })
+    }
+}
+
+fn no_atoms(field: &'static str) -> ModelError {
+    ModelError::new(
+        field,
+        "belongs to the atom families: a GSE model's surface is F = 0".to_string(),
+    )
+}
+
 macro_rules! dispatch {
     ($self:ident, $m:ident => $e:expr) => {
         match $self {
@@ -123,5 +188,105 @@ impl Field for AnyField {
     }
     fn feature_size(&self) -> f64 {
         dispatch!(self, m => m.feature_size())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blinn::BlinnAtom;
+    use crate::compact::{BlobAtom, SoftAtom};
+
+    /// Two atoms of each family with different per-atom values, and a GSE model.
+    fn fields() -> Vec<AnyField> {
+        let (a, b) = (DVec3::ZERO, DVec3::new(1.0, 0.0, 0.0));
+        vec![
+            AnyField::Blinn(
+                BlinnBlobs::new(
+                    vec![
+                        BlinnAtom::new(a, 1.0, -2.0).unwrap(),
+                        BlinnAtom::new(b, 0.5, -3.0).unwrap(),
+                    ],
+                    1.0,
+                )
+                .unwrap(),
+            ),
+            AnyField::Soft(
+                SoftObjects::new(
+                    vec![
+                        SoftAtom::new(a, 1.0, 1.0).unwrap(),
+                        SoftAtom::new(b, 0.5, 2.0).unwrap(),
+                    ],
+                    0.5,
+                )
+                .unwrap(),
+            ),
+            AnyField::Blob(
+                PovBlob::new(
+                    vec![
+                        BlobAtom::new(a, 1.0, 1.0).unwrap(),
+                        BlobAtom::new(b, 0.5, -0.5).unwrap(),
+                    ],
+                    0.6,
+                )
+                .unwrap(),
+            ),
+        ]
+    }
+
+    #[test]
+    fn global_parameters_change_the_whole_field_and_nothing_else() {
+        for f in fields() {
+            assert_eq!(
+                f.shared_atom_parameter(),
+                None,
+                "{}: the atoms differ",
+                f.kind()
+            );
+            let t = f.with_threshold(0.25).unwrap();
+            assert_eq!(t.threshold(), Some(0.25));
+            assert_eq!(t.centres(), f.centres());
+            assert_eq!(t.shared_atom_parameter(), None);
+            assert!(f.with_threshold(0.0).is_err() && f.with_threshold(f64::NAN).is_err());
+            let v = if matches!(f, AnyField::Blinn(_)) {
+                -1.5
+            } else {
+                3.0
+            };
+            let p = t.with_atom_parameter(v).unwrap();
+            let name = if matches!(f, AnyField::Blinn(_)) {
+                "blobbiness"
+            } else {
+                "strength"
+            };
+            assert_eq!(p.shared_atom_parameter(), Some((name, v)));
+            assert_eq!(p.threshold(), Some(0.25), "{}", f.kind());
+            assert_eq!(p.centres(), f.centres());
+            // The field itself follows: T − D at an atom's centre moves with them.
+            let x = DVec3::new(0.2, 0.1, 0.0);
+            assert_ne!(p.value(x), f.value(x), "{}", f.kind());
+        }
+        assert!(
+            matches!(&fields()[0], AnyField::Blinn(_))
+                && fields()[0].with_atom_parameter(0.0).is_err(),
+            "Blinn's blobbiness must be < 0"
+        );
+    }
+
+    #[test]
+    fn a_gse_model_has_no_global_atom_parameters() {
+        let m = AnyField::Gse(
+            GseModel::new(
+                vec![crate::GravityPoint::new(DVec3::ZERO, 1.0).unwrap()],
+                1.0,
+                crate::ShapeFn::default_for(crate::ShapeFamily::InversePower),
+                crate::BumpFn::None,
+            )
+            .unwrap(),
+        );
+        assert_eq!(m.threshold(), None);
+        assert_eq!(m.shared_atom_parameter(), None);
+        assert!(m.with_threshold(1.0).is_err());
+        assert!(m.with_atom_parameter(1.0).is_err());
     }
 }

@@ -2,6 +2,8 @@
 //! files, export and the status bar. Editing state lives in [`Editor`], rendering in
 //! [`RenderService`]; this module only lays out and routes input.
 
+mod object_panel;
+
 use crate::editor::Editor;
 use crate::export::Export;
 use crate::orbit::Orbit;
@@ -10,12 +12,11 @@ use eframe::egui::{
     self, Color32, ColorImage, Pos2, Rect, Sense, TextureHandle, TextureOptions, Vec2,
 };
 use glam::DVec3;
-use gse_core::scene::{Light, LightKind, Material, Scene};
-use gse_core::{BumpFn, Ripple, ShapeFamily, ShapeFn};
+use gse_core::scene::Scene;
 use gse_render::renderer::TILE;
 use gse_render::slice::{Axis, SlicePlane, draw};
 use gse_render::{Camera, Tile};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// The side of the cross-section image.
@@ -128,9 +129,7 @@ impl GseApp {
         let repaint = ctx.clone();
         let orbit = Orbit::from_camera(&scene.camera);
         GseApp {
-            path_text: path
-                .as_ref()
-                .map_or("scene.toml".into(), |p| p.display().to_string()),
+            path_text: path.as_deref().map_or("scene.toml".into(), save_path),
             editor: Editor::new(scene, path),
             orbit,
             service: RenderService::new(move || repaint.request_repaint()),
@@ -148,7 +147,7 @@ impl GseApp {
                 first_pass: None,
             },
             slice_axis: Axis::Z,
-            slice_at: 0.0,
+            slice_at: f64::NAN, // the middle of the scene (see `slice_panel`)
             slice_texture: None,
             slice_job: None,
             export: Export::default(),
@@ -331,258 +330,10 @@ impl GseApp {
             Ok(()) => {
                 self.orbit = Orbit::from_camera(&self.editor.scene().camera);
                 self.message = Some(format!("opened {}", path.display()));
-                // A molecule file opens as a new scene that refers to it: saved beside it.
-                if gse_core::scene::is_molecule_file(&path) {
-                    self.path_text = path.with_extension("toml").display().to_string();
-                }
+                self.path_text = save_path(&path);
+                self.slice_at = f64::NAN; // the middle of the new scene
             }
             Err(e) => self.message = Some(e.to_string()),
-        }
-    }
-
-    fn side_panel(&mut self, ui: &mut egui::Ui) {
-        egui::ScrollArea::vertical().show(ui, |ui| {
-            let Some(model) = self.editor.model().cloned() else {
-                ui.label("This scene has no GSE model to edit.");
-                return;
-            };
-            ui.heading("Gravity points");
-            let mut action = None;
-            for (i, p) in model.points().iter().enumerate() {
-                let selected = self.editor.selected == Some(i);
-                ui.horizontal(|ui| {
-                    if ui.selectable_label(selected, format!("#{i}")).clicked() {
-                        self.editor.selected = Some(i);
-                    }
-                    let mut pos = p.position().to_array();
-                    let mut changed = false;
-                    let mut started = false;
-                    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-                        let r = ui.add(
-                            egui::DragValue::new(&mut pos[k])
-                                .speed(0.01)
-                                .prefix(format!("{axis} ")),
-                        );
-                        changed |= r.changed();
-                        started |= r.drag_started() || (r.changed() && !r.dragged());
-                    }
-                    if changed {
-                        action = Some(Action::Move(i, DVec3::from_array(pos), started));
-                    }
-                });
-                let mut w = p.weight();
-                let r = ui.add(
-                    egui::Slider::new(&mut w, -1.0..=1.0).text(format!("weight of point {i}")),
-                );
-                if r.changed() {
-                    action = Some(Action::Weight(i, w, r.drag_started() || !r.dragged()));
-                }
-            }
-            ui.horizontal(|ui| {
-                if ui.button("Add point").clicked() {
-                    action = Some(Action::Add);
-                }
-                if let Some(s) = self.editor.selected {
-                    if ui.button("Duplicate").clicked() {
-                        action = Some(Action::Duplicate(s));
-                    }
-                    if ui.button("Delete").clicked() {
-                        action = Some(Action::Delete(s));
-                    }
-                }
-            });
-            ui.separator();
-            ui.heading("Model");
-            let mut d = model.size();
-            let r = ui.add(
-                egui::DragValue::new(&mut d)
-                    .speed(0.005)
-                    .range(0.001..=100.0)
-                    .prefix("size d "),
-            );
-            if r.changed() {
-                action = Some(Action::Size(d, r.drag_started() || !r.dragged()));
-            }
-            let shape = model.shape();
-            ui.horizontal(|ui| {
-                ui.label("shape");
-                for f in ShapeFamily::ALL {
-                    if ui.radio(shape.family() == f, f.name()).clicked() && shape.family() != f {
-                        action = Some(Action::Shape(ShapeFn::default_for(f), true));
-                    }
-                }
-            });
-            if let (Some(name), Some(mut p)) = (shape.family().parameter(), shape.param()) {
-                let r = ui.add(
-                    egui::DragValue::new(&mut p)
-                        .speed(0.02)
-                        .prefix(format!("{name} ")),
-                );
-                if r.changed() {
-                    match ShapeFn::new(shape.family(), p) {
-                        Ok(s) => action = Some(Action::Shape(s, r.drag_started() || !r.dragged())),
-                        Err(e) => self.editor.refuse(e),
-                    }
-                }
-            }
-            let bump = model.bump();
-            ui.horizontal(|ui| {
-                ui.label("bump");
-                if ui.radio(bump == BumpFn::None, "none").clicked() && bump != BumpFn::None {
-                    action = Some(Action::Bump(BumpFn::None, true));
-                }
-                if ui
-                    .radio(matches!(bump, BumpFn::Ripple(_)), "ripple")
-                    .clicked()
-                    && bump == BumpFn::None
-                {
-                    action = Some(Action::Bump(
-                        BumpFn::Ripple(Ripple::new(0.05, 0.25, 0.0).expect("valid")),
-                        true,
-                    ));
-                }
-            });
-            if let BumpFn::Ripple(r) = bump {
-                let (mut a, mut l, mut t) = (r.amplitude(), r.wavelength(), r.phase());
-                let ra = ui.add(
-                    egui::DragValue::new(&mut a)
-                        .speed(0.002)
-                        .prefix("amplitude "),
-                );
-                let rl = ui.add(
-                    egui::DragValue::new(&mut l)
-                        .speed(0.002)
-                        .prefix("wavelength "),
-                );
-                let rt = ui.add(egui::DragValue::new(&mut t).speed(0.02).prefix("phase "));
-                if ra.changed() || rl.changed() || rt.changed() {
-                    let start = [&ra, &rl, &rt]
-                        .iter()
-                        .any(|r| r.drag_started() || (r.changed() && !r.dragged()));
-                    match Ripple::new(a, l, t) {
-                        Ok(r) => action = Some(Action::Bump(BumpFn::Ripple(r), start)),
-                        Err(e) => self.editor.refuse(e),
-                    }
-                }
-            }
-            ui.separator();
-            self.light_and_material(ui);
-            if let Some(e) = &self.editor.error {
-                ui.colored_label(Color32::from_rgb(220, 80, 60), e);
-            }
-            if let Some(a) = action {
-                self.apply(a);
-            }
-        });
-    }
-
-    fn light_and_material(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Light");
-        if let Some(light) = self.editor.scene().lights.first().copied() {
-            let (mut v, is_point) = match light.kind() {
-                LightKind::Point(p) => (p.to_array(), true),
-                LightKind::Directional(d) => (d.to_array(), false),
-            };
-            let mut intensity = light.intensity();
-            let mut changed = false;
-            let mut start = false;
-            ui.horizontal(|ui| {
-                ui.label(if is_point { "position" } else { "direction" });
-                for (c, axis) in v.iter_mut().zip(["x ", "y ", "z "]) {
-                    let r = ui.add(egui::DragValue::new(c).speed(0.05).prefix(axis));
-                    changed |= r.changed();
-                    start |= r.drag_started() || (r.changed() && !r.dragged());
-                }
-            });
-            let r = ui.add(egui::Slider::new(&mut intensity, 0.0..=3.0).text("intensity"));
-            changed |= r.changed();
-            start |= r.drag_started() || (r.changed() && !r.dragged());
-            if changed {
-                let kind = if is_point {
-                    LightKind::Point(DVec3::from_array(v))
-                } else {
-                    LightKind::Directional(DVec3::from_array(v))
-                };
-                match Light::new(kind, light.colour(), intensity) {
-                    Ok(l) => self.editor.set_light(l, start),
-                    Err(e) => self.editor.refuse(e),
-                }
-            }
-        }
-        ui.heading("Material");
-        let Some(i) = self.editor.object_index() else {
-            return;
-        };
-        let m = self
-            .editor
-            .scene()
-            .material_of(&self.editor.scene().objects[i])
-            .clone();
-        let mut colour = m.colour().map(|c| c as f32);
-        let (mut diffuse, mut specular, mut shininess) = (m.diffuse(), m.specular(), m.shininess());
-        let mut changed = false;
-        let mut start = false;
-        ui.horizontal(|ui| {
-            ui.label("colour");
-            let r = ui.color_edit_button_rgb(&mut colour);
-            changed |= r.changed();
-            start |= r.changed();
-        });
-        for (v, name, range) in [
-            (&mut diffuse, "diffuse", 0.0..=1.0),
-            (&mut specular, "specular", 0.0..=1.0),
-            (&mut shininess, "shininess", 1.0..=512.0),
-        ] {
-            let r = ui.add(egui::Slider::new(v, range).text(name));
-            changed |= r.changed();
-            start |= r.drag_started() || (r.changed() && !r.dragged());
-        }
-        if changed {
-            let name = if m.name() == "default" {
-                "edited".to_string()
-            } else {
-                m.name().to_string()
-            };
-            match Material::new(
-                name,
-                colour.map(f64::from),
-                m.ambient(),
-                diffuse,
-                specular,
-                shininess,
-            ) {
-                Ok(m) => self.editor.set_material(m, start),
-                Err(e) => self.editor.refuse(e),
-            }
-        }
-    }
-
-    fn apply(&mut self, a: Action) {
-        match a {
-            Action::Move(i, p, record) => {
-                self.editor.move_point(i, p, record);
-            }
-            Action::Weight(i, w, record) => {
-                self.editor.set_weight(i, w, record);
-            }
-            Action::Add => {
-                self.editor.add_point();
-            }
-            Action::Duplicate(i) => {
-                self.editor.duplicate(i);
-            }
-            Action::Delete(i) => {
-                self.editor.delete(i);
-            }
-            Action::Size(d, record) => {
-                self.editor.set_size(d, record);
-            }
-            Action::Shape(s, record) => {
-                self.editor.set_shape(s, record);
-            }
-            Action::Bump(b, record) => {
-                self.editor.set_bump(b, record);
-            }
         }
     }
 
@@ -593,7 +344,20 @@ impl GseApp {
                 ui.radio_value(&mut self.slice_axis, axis, name);
             }
         });
-        ui.add(egui::Slider::new(&mut self.slice_at, -3.0..=3.0).text("offset"));
+        // The offset runs across the window the cross-section shows (it follows the scene: a
+        // molecule sits wherever its file put it); outside it, as after opening another
+        // scene, it starts again at the middle.
+        let window = SlicePlane::around(self.editor.scene(), self.slice_axis, 0.0);
+        let middle = match self.slice_axis {
+            Axis::X => window.centre.x,
+            Axis::Y => window.centre.y,
+            Axis::Z => window.centre.z,
+        };
+        let range = middle - window.half..=middle + window.half;
+        if !range.contains(&self.slice_at) {
+            self.slice_at = middle;
+        }
+        ui.add(egui::Slider::new(&mut self.slice_at, range).text("offset"));
         let key = (
             self.editor.generation(),
             self.slice_axis,
@@ -795,16 +559,14 @@ impl GseApp {
     }
 }
 
-/// An edit from the side panel, applied after the panel is drawn.
-enum Action {
-    Move(usize, DVec3, bool),
-    Weight(usize, f64, bool),
-    Add,
-    Duplicate(usize),
-    Delete(usize),
-    Size(f64, bool),
-    Shape(ShapeFn, bool),
-    Bump(BumpFn, bool),
+/// Where saving a scene opened from `path` goes: the file itself, or for a molecule file a new
+/// scene beside it that refers to it.
+fn save_path(path: &Path) -> String {
+    if gse_core::scene::is_molecule_file(path) {
+        path.with_extension("toml").display().to_string()
+    } else {
+        path.display().to_string()
+    }
 }
 
 impl eframe::App for GseApp {

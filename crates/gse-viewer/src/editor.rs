@@ -1,10 +1,15 @@
-//! The editing state: the scene, the one GSE model being edited, the selection, undo history and
-//! whether there are unsaved changes. Every edit goes through the model types' own constructors,
-//! so the viewer validates values exactly as scene files do.
+//! The editing state: the scene, the object being edited, the selected gravity point, undo
+//! history and whether there are unsaved changes. Every edit goes through the model types' own
+//! constructors, so the viewer validates values exactly as scene files do.
+//!
+//! A GSE model is edited point by point; an atom object (Blinn, soft, blob — a molecule or a
+//! list of atoms) by its family's global parameters: threshold, every atom's blobbiness or
+//! strength and, for a molecule, its colouring. Edits go through [`Editor::edit_object`], which
+//! takes any change of one object, so per-atom edits can join it later.
 
 use crate::history::History;
 use glam::DVec3;
-use gse_core::scene::{Light, Material, Scene, SceneError};
+use gse_core::scene::{Light, Material, Object, Scene, SceneError};
 use gse_core::{AnyField, BumpFn, GravityPoint, GseModel, ModelError, ShapeFn};
 use std::path::{Path, PathBuf};
 
@@ -14,6 +19,8 @@ pub struct Editor {
     path: Option<PathBuf>,
     dirty: bool,
     history: History,
+    /// The object being edited (an index into the scene's objects).
+    object: usize,
     /// The selected gravity point of the edited model.
     pub selected: Option<usize>,
     /// The last refused edit, shown to the user.
@@ -25,11 +32,18 @@ pub struct Editor {
 impl Editor {
     /// Edits `scene`, loaded from `path` if it came from a file.
     pub fn new(scene: Scene, path: Option<PathBuf>) -> Editor {
+        // The first GSE model if there is one (the points are what there is most to edit).
+        let object = scene
+            .objects
+            .iter()
+            .position(|o| matches!(o.field, AnyField::Gse(_)))
+            .unwrap_or(0);
         Editor {
             scene,
             path,
             dirty: false,
             history: History::default(),
+            object,
             selected: None,
             error: None,
             generation: 0,
@@ -56,21 +70,30 @@ impl Editor {
         self.generation
     }
 
-    /// The index of the object being edited: the first GSE model.
-    pub fn object_index(&self) -> Option<usize> {
-        self.scene
-            .objects
-            .iter()
-            .position(|o| matches!(o.field, AnyField::Gse(_)))
+    /// The index of the object being edited.
+    pub fn object_index(&self) -> usize {
+        self.object
     }
 
-    /// The GSE model being edited.
+    /// The object being edited.
+    pub fn object(&self) -> &Object {
+        &self.scene.objects[self.object]
+    }
+
+    /// Edits object `i` from now on (not an edit: nothing to undo). Out of range is ignored.
+    pub fn select_object(&mut self, i: usize) {
+        if i < self.scene.objects.len() && i != self.object {
+            self.object = i;
+            self.selected = None;
+        }
+    }
+
+    /// The edited object's GSE model, if it is one.
     pub fn model(&self) -> Option<&GseModel> {
-        self.object_index()
-            .and_then(|i| match &self.scene.objects[i].field {
-                AnyField::Gse(m) => Some(m),
-                _ => None,
-            })
+        match &self.object().field {
+            AnyField::Gse(m) => Some(m),
+            _ => None,
+        }
     }
 
     /// Whether undo / redo have anything to do.
@@ -89,25 +112,20 @@ impl Editor {
         self.error = None;
     }
 
-    /// Replaces the edited model with `f(model)` if that is valid; records an undo step when
-    /// `record` (a drag records once, at its start). Returns whether the edit was taken.
-    fn edit_model(
+    /// Replaces the edited object with `f(object)` if that is valid; records an undo step when
+    /// `record` (a drag records once, at its start). Returns whether the edit was taken; a
+    /// refused one leaves its message in [`Editor::error`].
+    fn edit_object(
         &mut self,
         record: bool,
-        f: impl FnOnce(&GseModel) -> Result<GseModel, ModelError>,
+        f: impl FnOnce(&Object) -> Result<Object, ModelError>,
     ) -> bool {
-        let Some(i) = self.object_index() else {
-            return false;
-        };
-        let AnyField::Gse(m) = &self.scene.objects[i].field else {
-            return false;
-        };
-        match f(m) {
+        match f(self.object()) {
             Ok(new) => {
                 if record {
                     self.history.record(self.scene.clone());
                 }
-                self.scene.objects[i].field = AnyField::Gse(new);
+                self.scene.objects[self.object] = new;
                 self.changed();
                 true
             }
@@ -116,6 +134,69 @@ impl Editor {
                 false
             }
         }
+    }
+
+    /// [`Editor::edit_object`] for a GSE model: refused when the object is not one.
+    fn edit_model(
+        &mut self,
+        record: bool,
+        f: impl FnOnce(&GseModel) -> Result<GseModel, ModelError>,
+    ) -> bool {
+        self.edit_object(record, |o| match &o.field {
+            AnyField::Gse(m) => Ok(Object {
+                field: AnyField::Gse(f(m)?),
+                ..o.clone()
+            }),
+            other => Err(ModelError::new(
+                "points",
+                format!(
+                    "a [[{}]] object has atoms, not gravity points",
+                    other.kind()
+                ),
+            )),
+        })
+    }
+
+    /// Sets an atom object's threshold.
+    pub fn set_threshold(&mut self, threshold: f64, record: bool) -> bool {
+        self.edit_object(record, |o| {
+            Ok(Object {
+                field: o.field.with_threshold(threshold)?,
+                ..o.clone()
+            })
+        })
+    }
+
+    /// Gives every atom of an atom object blobbiness (Blinn) or strength (soft, blob) `v`.
+    pub fn set_atom_parameter(&mut self, v: f64, record: bool) -> bool {
+        self.edit_object(record, |o| {
+            let mut source = o.source.clone();
+            if let Some(s) = &mut source {
+                s.per_atom = Some(v);
+            }
+            Ok(Object {
+                field: o.field.with_atom_parameter(v)?,
+                source,
+                ..o.clone()
+            })
+        })
+    }
+
+    /// Colours a molecule by its atoms' elements, or plainly by its material.
+    pub fn set_colour_by_element(&mut self, by_element: bool) -> bool {
+        self.edit_object(true, |o| {
+            let mut source = o.source.clone().ok_or_else(|| {
+                ModelError::new(
+                    "colour",
+                    "colouring by element needs a molecule (pdb = …)".to_string(),
+                )
+            })?;
+            source.by_element = by_element;
+            Ok(Object {
+                source: Some(source),
+                ..o.clone()
+            })
+        })
     }
 
     fn rebuild(m: &GseModel, points: Vec<GravityPoint>) -> Result<GseModel, ModelError> {
@@ -242,7 +323,7 @@ impl Editor {
 
     /// Replaces the edited object's material (adding it to the scene if it had the default).
     pub fn set_material(&mut self, material: Material, record: bool) {
-        let Some(i) = self.object_index() else { return };
+        let i = self.object;
         if record {
             self.history.record(self.scene.clone());
         }
@@ -336,5 +417,35 @@ mod tests {
         assert_eq!(ed.model().unwrap().points().len(), before.len() + 1);
         ed.undo();
         assert_eq!(ed.model().unwrap().points(), &before[..]);
+    }
+
+    #[test]
+    fn family_parameters_are_validated_and_refused_where_they_do_not_belong() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        let load = |name: &str| Scene::load(&dir.join(name)).unwrap_or_else(|e| panic!("{e}"));
+        // A GSE model has no threshold, no atoms and no colouring by element.
+        let mut ed = Editor::new(load("default.toml"), None);
+        assert!(!ed.set_threshold(0.5, true));
+        assert!(ed.error.as_deref().unwrap().contains("threshold"));
+        assert!(!ed.set_atom_parameter(1.0, true));
+        assert!(!ed.set_colour_by_element(false));
+        assert!(!ed.can_undo() && !ed.is_dirty());
+        // Blinn's blobbiness must stay negative; the refusal leaves the model as it was.
+        let mut ed = Editor::new(load("blinn-molecule.toml"), None);
+        let before = ed.object().clone();
+        assert!(!ed.set_atom_parameter(0.5, true));
+        assert!(ed.error.as_deref().unwrap().contains("blobbiness"));
+        assert_eq!(ed.object(), &before);
+        assert!(ed.set_atom_parameter(-3.0, true));
+        assert_eq!(
+            ed.object().field.shared_atom_parameter(),
+            Some(("blobbiness", -3.0))
+        );
+        assert!(!ed.set_threshold(0.0, true), "a threshold must be > 0");
+        assert!(ed.set_threshold(0.8, true));
+        assert_eq!(ed.object().field.threshold(), Some(0.8));
+        ed.undo();
+        ed.undo();
+        assert_eq!(ed.object(), &before);
     }
 }

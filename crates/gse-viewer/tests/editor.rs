@@ -11,6 +11,7 @@ use gse_core::ShapeFamily;
 use gse_core::scene::Scene;
 use gse_render::{RenderOptions, Renderer, SolverKind};
 use gse_viewer::{DEFAULT_SCENE, GseApp};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
@@ -118,15 +119,20 @@ fn the_view_changes_after_an_edit_and_settles_to_the_renderers_image() {
         .set_value_accesskit(0.2);
     h.step();
     settle(&mut h);
-    let edited = h.state().view_image().clone();
     assert_ne!(
-        first.pixels, edited.pixels,
+        first.pixels,
+        h.state().view_image().pixels,
         "the view did not change after the edit"
     );
 
-    // The same scene and size through the Renderer directly.
+    assert_view_is_the_renderers_image(&h);
+}
+
+/// The view's image against the same scene and size through the Renderer directly.
+fn assert_view_is_the_renderers_image(h: &Harness<'static, GseApp>) {
+    let shown = h.state().view_image();
     let scene = h.state().view_scene();
-    let [w, hgt] = edited.size;
+    let [w, hgt] = shown.size;
     let options = RenderOptions {
         width: w as u32,
         height: hgt as u32,
@@ -139,7 +145,7 @@ fn the_view_changes_after_an_edit_and_settles_to_the_renderers_image() {
         .render(&|_, _| {}, &AtomicBool::new(false))
         .unwrap();
     let reference = fb.to_srgb8();
-    let bad = edited
+    let bad = shown
         .pixels
         .iter()
         .zip(reference.chunks(3))
@@ -148,6 +154,87 @@ fn the_view_changes_after_an_edit_and_settles_to_the_renderers_image() {
         })
         .count();
     assert_eq!(bad, 0, "{bad} pixels differ from the renderer's image");
+}
+
+#[test]
+fn a_pdb_file_opened_by_path_shows_its_atoms_and_takes_the_familys_parameters() {
+    let dir = std::env::temp_dir().join(format!("gse-viewer-pdb-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let pdb = dir.join("mixed.pdb");
+    let fixture =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../gse-core/tests/molecules/mixed.pdb");
+    std::fs::copy(&fixture, &pdb).unwrap();
+
+    let mut h = harness();
+    h.step();
+    h.get_by_role_and_label(Role::TextInput, "File:")
+        .set_text_value_accesskit(pdb.to_str().unwrap());
+    h.step();
+    h.get_by_label("Open").click();
+    h.step();
+    h.step();
+    let object = h.state().editor.object().clone();
+    assert!(object.source.is_some(), "the molecule was not opened");
+    assert_eq!(object.field.kind(), "blob");
+    // Model 1 without its hydrogen and waters, altloc B: N, CA, C, O, CB, OG and the ligand's
+    // C1, O1.
+    h.get_by_label("mixed.pdb — 8 atoms");
+    h.get_by_label("C 4 · N 1 · O 3");
+
+    h.get_by_role_and_label(Role::SpinButton, "threshold")
+        .set_value_accesskit(0.5);
+    h.step();
+    h.get_by_role_and_label(Role::SpinButton, "strength of every atom")
+        .set_value_accesskit(1.5);
+    h.step();
+    h.get_by_label("material").click();
+    h.step();
+    let field = |h: &Harness<'static, GseApp>| h.state().editor.object().field.clone();
+    let by_element = |h: &Harness<'static, GseApp>| {
+        h.state()
+            .editor
+            .object()
+            .source
+            .as_ref()
+            .unwrap()
+            .by_element
+    };
+    assert_eq!(field(&h).threshold(), Some(0.5));
+    assert_eq!(field(&h).shared_atom_parameter(), Some(("strength", 1.5)));
+    assert!(!by_element(&h));
+    // Each is an undo step.
+    h.state_mut().editor.undo();
+    assert!(by_element(&h));
+    h.state_mut().editor.undo();
+    assert_eq!(field(&h).shared_atom_parameter(), Some(("strength", 1.0)));
+    h.state_mut().editor.redo();
+    h.state_mut().editor.redo();
+    assert!(!by_element(&h));
+
+    // Saved beside the file, the scene refers to it and keeps the parameters.
+    h.get_by_label("Save").click();
+    h.step();
+    let saved = dir.join("mixed.toml");
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert!(text.contains("pdb = \"mixed.pdb\""), "{text}");
+    let reread = Scene::load(&saved).unwrap_or_else(|e| panic!("{e}"));
+    let o = &reread.objects[0];
+    assert_eq!(o.field.threshold(), Some(0.5));
+    assert_eq!(o.field.shared_atom_parameter(), Some(("strength", 1.5)));
+    assert!(!o.source.as_ref().unwrap().by_element);
+    assert!(!h.state().editor.is_dirty());
+
+    settle(&mut h);
+    assert_view_is_the_renderers_image(&h);
+    // The file field shows the temporary folder, the status bar measured times.
+    let file = h.get_by_role_and_label(Role::TextInput, "File:").rect();
+    h.mask(file);
+    h.mask(egui::Rect::from_min_max(
+        egui::pos2(0.0, 570.0),
+        egui::pos2(960.0, 600.0),
+    ));
+    h.snapshot("editor_molecule");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
