@@ -238,6 +238,35 @@ fn a_pdb_file_opened_by_path_shows_its_atoms_and_takes_the_familys_parameters() 
 }
 
 #[test]
+fn the_object_chooser_picks_which_model_the_panel_edits() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/fig4-shapes.toml");
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(960.0, 600.0))
+        .build_eframe(move |cc| GseApp::new(&cc.egui_ctx, scene, None));
+    h.step();
+    assert_eq!(h.state().editor.object_index(), 0);
+    h.get_by_role_and_label(Role::ComboBox, "object").click();
+    h.step();
+    h.step(); // the popup opens on the next frame
+    h.get_by_label("gaussian (gse)").click();
+    h.step();
+    assert_eq!(h.state().editor.object_index(), 2);
+    // The panel now edits the third model: its weight slider changes that model only.
+    h.get_by_role_and_label(Role::Slider, "weight of point 0")
+        .set_value_accesskit(-0.5);
+    h.step();
+    let objects = &h.state().editor.scene().objects;
+    let weight = |i: usize| match &objects[i].field {
+        gse_core::AnyField::Gse(m) => m.points()[0].weight(),
+        _ => unreachable!("fig4 is three GSE models"),
+    };
+    assert_eq!(weight(2), -0.5);
+    assert_ne!(weight(0), -0.5);
+    assert_ne!(weight(1), -0.5);
+}
+
+#[test]
 fn snapshot_of_the_settled_editor() {
     let mut h = harness();
     settle(&mut h);
