@@ -86,7 +86,7 @@ fn far_cameras_see_the_whole_sphere() {
                     whole,
                     Query::First,
                     &mut c,
-                    &mut Vec::new(),
+                    &mut gse_render::world::Scratch::default(),
                 );
                 hits += usize::from(hit.is_some());
                 uncertified += usize::from(hit.is_some_and(|h| !h.certified));

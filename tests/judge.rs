@@ -182,7 +182,7 @@ pub fn judge(
                 .map(|o| Truth::new(&o.field, 1.0).expect("a field the truth covers"))
                 .collect();
             let mut v = Verdict::default();
-            let mut scratch = Vec::new();
+            let mut scratch = gse_render::world::Scratch::default();
             for i in 0..width {
                 judge_pixel(
                     &world,
@@ -219,7 +219,7 @@ fn judge_pixel(
     (i, j): (u32, u32),
     regions: &[Vec<(DVec3, f64)>],
     truths: &mut [Truth],
-    scratch: &mut Vec<gse_interval::Interval>,
+    scratch: &mut gse_render::world::Scratch,
     v: &mut Verdict,
 ) {
     use gse_core::Field;

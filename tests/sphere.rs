@@ -46,7 +46,7 @@ fn every_pixel_agrees_with_the_analytic_sphere() {
                         gse_interval::Interval::new(0.0, f64::INFINITY).unwrap(),
                         gse_render::Query::First,
                         &mut c,
-                        &mut Vec::new(),
+                        &mut gse_render::world::Scratch::default(),
                     )
                     .expect("a hit");
                 worst_depth = worst_depth.max((hit.t - t).abs() / t);

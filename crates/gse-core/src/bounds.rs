@@ -6,6 +6,7 @@
 //! exactly its ball's sphere) and the ray–sphere test, done in interval arithmetic, must not cut
 //! it off: [`Ball::clip`] returns an interval of t that holds the exact chord.
 
+use crate::ball_tree::BallTree;
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
@@ -87,6 +88,8 @@ impl Ball {
 pub struct Bounds {
     balls: Vec<Ball>,
     within: Option<Ball>,
+    /// The balls' hierarchy: clipping a ray costs O(log n + k) ball tests.
+    tree: BallTree,
 }
 
 impl Bounds {
@@ -94,6 +97,7 @@ impl Bounds {
     pub fn new(balls: Vec<Ball>) -> Bounds {
         debug_assert!(!balls.is_empty());
         Bounds {
+            tree: BallTree::new(&balls),
             balls,
             within: None,
         }
@@ -104,6 +108,7 @@ impl Bounds {
     pub fn within(balls: Vec<Ball>, within: Ball) -> Bounds {
         debug_assert!(!balls.is_empty());
         Bounds {
+            tree: BallTree::new(&balls),
             balls,
             within: Some(within),
         }
@@ -148,6 +153,14 @@ impl Bounds {
     /// and disjoint, appended to `out` (which is cleared first; reuse it to avoid allocating).
     pub fn clip_into(&self, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
         out.clear();
+        self.for_each_chord(ray, range, |_, chord| out.push(chord));
+        merge_sorted(out);
+    }
+
+    /// Calls `f(i, chord)` for every ball `i` whose chord along `ray` meets `range` (inside the
+    /// outer ball, if any), with the chord cut to it: an interval that holds every such t where
+    /// the ray is inside ball i. A ball not visited is missed by the ray within `range`.
+    pub fn for_each_chord(&self, ray: &Ray, range: Interval, f: impl FnMut(u32, Interval)) {
         let range = match self.within {
             None => range,
             Some(w) => match w.clip(ray) {
@@ -157,23 +170,12 @@ impl Bounds {
                 None => return,
             },
         };
-        if range.is_empty() {
-            return;
-        }
-        for b in &self.balls {
-            push_chord(b, ray, range, out);
-        }
-        out.sort_by(|a, b| a.lo().total_cmp(&b.lo()));
-        let mut merged = 0;
-        for i in 0..out.len() {
-            if merged > 0 && out[i].lo() <= out[merged - 1].hi() {
-                out[merged - 1] = out[merged - 1].hull(out[i]);
-            } else {
-                out[merged] = out[i];
-                merged += 1;
-            }
-        }
-        out.truncate(merged);
+        self.tree.for_each_chord(ray, range, f);
+    }
+
+    /// The hierarchy over [`Bounds::balls`].
+    pub fn tree(&self) -> &BallTree {
+        &self.tree
     }
 
     /// The part of `range` inside the one ball `b`, into `out` (cleared first).
@@ -181,6 +183,22 @@ impl Bounds {
         out.clear();
         push_chord(b, ray, range, out);
     }
+}
+
+/// Sorts ray-parameter intervals by their start and merges those that overlap, in place: the
+/// union as sorted, disjoint intervals.
+pub fn merge_sorted(out: &mut Vec<Interval>) {
+    out.sort_by(|a, b| a.lo().total_cmp(&b.lo()));
+    let mut merged = 0;
+    for i in 0..out.len() {
+        if merged > 0 && out[i].lo() <= out[merged - 1].hi() {
+            out[merged - 1] = out[merged - 1].hull(out[i]);
+        } else {
+            out[merged] = out[i];
+            merged += 1;
+        }
+    }
+    out.truncate(merged);
 }
 
 /// Appends the chord of `b` along `ray`, within `range`, when it is not empty.

@@ -28,6 +28,7 @@
 //! ```
 
 mod atoms;
+pub mod ball_tree;
 mod blinn;
 pub mod bounds;
 mod compact;

@@ -16,7 +16,9 @@
 //! 4. enclosures shrink with the segment;
 //! 5. the engine is no wider than the generic enclosure of the same root function (F's and c's
 //!    `Dual<Interval>` formulas over the segment, divided): geometric mean ≤ 1.0, worst ≤ 2×,
-//!    printed per family (segments where the generic width is at rounding level are left out).
+//!    printed per family (segments where the generic width is at rounding level are left out);
+//! 6. the compact families' per-ray restriction to the atoms a ray meets holds the whole
+//!    field's reference on every segment it keeps, and the field is T off them.
 
 use glam::DVec3;
 use gse_core::rng::SplitMix64;
@@ -256,55 +258,191 @@ fn parameters(t: Interval, n: usize) -> impl Iterator<Item = f64> {
         .map(move |s| s.min(t.hi()))
 }
 
+/// What checks found: samples the reference decided, segments that gave their ends' values,
+/// failures.
+#[derive(Default)]
+struct Tally {
+    checked: usize,
+    ends_checked: usize,
+    failures: Vec<String>,
+}
+
+/// Checks `root`'s enclosure of segment `t` of `ray`, its point values at 33 parameters and its
+/// ends' values against the reference of `kind`'s whole field (`full` its root function).
+fn check_segment(
+    kind: &Kind,
+    full: &RootFn,
+    root: &RootFn,
+    ray: &Ray,
+    t: Interval,
+    tally: &mut Tally,
+) {
+    let Tally {
+        checked,
+        ends_checked,
+        failures,
+    } = tally;
+    let contains = agrees(root);
+    let e = root.enclose(ray, t);
+    for s in parameters(t, 33) {
+        let r = reference(&kind.field, full, ray, s);
+        if !narrow(r.v) {
+            continue;
+        }
+        *checked += 1;
+        let at = root.value_enclosure(ray, s);
+        if !contains(e.f, r.v) {
+            failures.push(format!(
+                "{}: S({s}) = {} outside {} over {t} ({ray:?})",
+                kind.name, r.v, e.f
+            ));
+        }
+        if r.d.is_bounded() && !contains(e.df, r.d) {
+            failures.push(format!(
+                "{}: S'({s}) = {} outside {} over {t} ({ray:?})",
+                kind.name, r.d, e.df
+            ));
+        }
+        if !contains(at, r.v) {
+            failures.push(format!(
+                "{}: point S({s}) = {} outside {at} ({ray:?})",
+                kind.name, r.v
+            ));
+        }
+    }
+    // The ends' values, which the solver certifies a monotone segment's root by.
+    let Some((fa, fb)) = e.ends else { return };
+    *ends_checked += 1;
+    for (s, end) in [(t.lo(), fa), (t.hi(), fb)] {
+        let r = reference(&kind.field, full, ray, s);
+        if narrow(r.v) && !contains(end, r.v) {
+            failures.push(format!(
+                "{}: end S({s}) = {} outside {end} over {t} ({ray:?})",
+                kind.name, r.v
+            ));
+        }
+    }
+}
+
 #[test]
 fn every_kind_holds_the_independent_reference() {
-    let mut failures = Vec::new();
-    let mut checked = 0usize;
+    let mut tally = Tally::default();
     for kind in kinds() {
         let root = RootFn::of(&kind.field);
-        let contains = agrees(&root);
-        let (mut ends_checked, mut crossings) = (0, 0);
+        let (ends_before, mut crossings) = (tally.ends_checked, 0);
         let mut rng = SplitMix64::new(7);
         for distance in [3.0, 1e6] {
             for ray in rays(&mut rng, 60, distance) {
                 let near_root = root_segments(&root, &ray, distance);
                 crossings += near_root.len();
                 for t in segments(&mut rng, distance).into_iter().chain(near_root) {
-                    let e = root.enclose(&ray, t);
-                    for s in parameters(t, 33) {
+                    check_segment(&kind, &root, &root, &ray, t, &mut tally);
+                }
+            }
+        }
+        assert!(
+            crossings == 0 || tally.ends_checked > ends_before,
+            "{}: no segment gave its ends' values",
+            kind.name
+        );
+    }
+    println!("{} reference values checked", tally.checked);
+    assert!(
+        tally.checked > 100_000,
+        "the reference decides most samples: {}",
+        tally.checked
+    );
+    assert_none_failed(&tally.failures);
+}
+
+/// Compact-support atoms spread thinly, so that a ray meets only a few of them.
+fn sparse_kinds() -> Vec<Kind> {
+    let mut rng = SplitMix64::new(21);
+    let mut atoms = || -> Vec<(DVec3, f64, f64)> {
+        (0..80)
+            .map(|i| {
+                let s = if i % 4 == 1 {
+                    -0.5
+                } else {
+                    rng.range(0.5, 1.5)
+                };
+                (uniform(&mut rng, 3.0), rng.range(0.4, 1.0), s)
+            })
+            .collect()
+    };
+    let soft = atoms()
+        .into_iter()
+        .map(|(c, r, s)| SoftAtom::new(c, r, s).unwrap())
+        .collect();
+    let blob = atoms()
+        .into_iter()
+        .map(|(c, r, s)| BlobAtom::new(c, r, s).unwrap())
+        .collect();
+    vec![
+        Kind {
+            name: "wyvill sparse",
+            field: AnyField::Soft(SoftObjects::new(soft, 0.5).unwrap()),
+        },
+        Kind {
+            name: "pov-blob sparse",
+            field: AnyField::Blob(PovBlob::new(blob, 0.6).unwrap()),
+        },
+    ]
+}
+
+/// The compact families' per-ray restriction (`RootFn::local_segments`, `restrict_into`): over
+/// every segment it keeps, the root function of only the atoms the ray meets holds the whole
+/// field's reference — segment, point and end values — and outside them the whole field is
+/// its threshold (no atom reaches there). Fails if an atom that reaches a segment is left out
+/// (a support ball shrunk by 1 % is enough).
+#[test]
+fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
+    let mut tally = Tally::default();
+    let (mut kept, mut total) = (0usize, 0usize);
+    let (mut segments_out, mut active) = (Vec::new(), Vec::new());
+    for kind in kinds().into_iter().chain(sparse_kinds()) {
+        let root = RootFn::of(&kind.field);
+        let range = Interval::new(0.0, f64::INFINITY).unwrap();
+        if !root.local_segments(
+            &rays(&mut SplitMix64::new(1), 1, 3.0)[0],
+            range,
+            &mut segments_out,
+            &mut active,
+        ) {
+            continue;
+        }
+        let threshold = kind.field.threshold().unwrap();
+        let mut rng = SplitMix64::new(8);
+        let mut local = root.restricted(&[0]);
+        for distance in [5.0, 1e6] {
+            for ray in rays(&mut rng, 80, distance) {
+                let range = Interval::new(0.0, distance + 6.0).unwrap();
+                assert!(root.local_segments(&ray, range, &mut segments_out, &mut active));
+                kept += active.len();
+                total += kind.field.len();
+                root.restrict_into(&active, &mut local);
+                assert_eq!(local.centres().len(), active.len());
+                for &t in &segments_out {
+                    check_segment(&kind, &root, &local, &ray, t, &mut tally);
+                    // Short pieces too, as the solver's bisection makes them.
+                    let mid = t.lo() + 0.37 * t.width();
+                    let piece = Interval::new(mid, (mid + 1e-4 * t.width()).min(t.hi())).unwrap();
+                    check_segment(&kind, &root, &local, &ray, piece, &mut tally);
+                }
+                // Between and beyond the segments no atom reaches: F is T there.
+                let mut gaps = vec![range.lo()];
+                for t in &segments_out {
+                    gaps.push(t.lo());
+                    gaps.push(t.hi());
+                }
+                gaps.push(range.hi());
+                for g in gaps.chunks(2) {
+                    if g[1] - g[0] > 1e-6 * distance {
+                        let s = 0.5 * (g[0] + g[1]);
                         let r = reference(&kind.field, &root, &ray, s);
-                        if !narrow(r.v) {
-                            continue;
-                        }
-                        checked += 1;
-                        let at = root.value_enclosure(&ray, s);
-                        if !contains(e.f, r.v) {
-                            failures.push(format!(
-                                "{}: S({s}) = {} outside {} over {t} ({ray:?})",
-                                kind.name, r.v, e.f
-                            ));
-                        }
-                        if r.d.is_bounded() && !contains(e.df, r.d) {
-                            failures.push(format!(
-                                "{}: S'({s}) = {} outside {} over {t} ({ray:?})",
-                                kind.name, r.d, e.df
-                            ));
-                        }
-                        if !contains(at, r.v) {
-                            failures.push(format!(
-                                "{}: point S({s}) = {} outside {at} ({ray:?})",
-                                kind.name, r.v
-                            ));
-                        }
-                    }
-                    // The ends' values, which the solver certifies a monotone segment's root by.
-                    let Some((fa, fb)) = e.ends else { continue };
-                    ends_checked += 1;
-                    for (s, end) in [(t.lo(), fa), (t.hi(), fb)] {
-                        let r = reference(&kind.field, &root, &ray, s);
-                        if narrow(r.v) && !contains(end, r.v) {
-                            failures.push(format!(
-                                "{}: end S({s}) = {} outside {end} over {t} ({ray:?})",
+                        if !r.v.contains(threshold) {
+                            tally.failures.push(format!(
+                                "{}: S({s}) = {} off the segments, not T",
                                 kind.name, r.v
                             ));
                         }
@@ -312,18 +450,18 @@ fn every_kind_holds_the_independent_reference() {
                 }
             }
         }
-        assert!(
-            crossings == 0 || ends_checked > 0,
-            "{}: no segment gave its ends' values",
-            kind.name
-        );
     }
-    println!("{checked} reference values checked");
+    let checked = tally.checked;
+    println!("{checked} reference values checked; rays kept {kept} of {total} atom visits");
     assert!(
-        checked > 100_000,
+        checked > 50_000,
         "the reference decides most samples: {checked}"
     );
-    assert_none_failed(&failures);
+    assert!(
+        kept * 3 < total,
+        "the sparse models should leave most atoms out: {kept} of {total}"
+    );
+    assert_none_failed(&tally.failures);
 }
 
 #[test]

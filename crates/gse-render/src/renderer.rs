@@ -10,7 +10,7 @@ use crate::counters::{Counters, RenderStats};
 use crate::framebuffer::{Framebuffer, Pixel};
 use crate::shade::{Surface, shade};
 use crate::solver::{Query, Solver, SolverKind};
-use crate::world::World;
+use crate::world::{Scratch, World};
 use gse_core::scene::{Light, Scene};
 use gse_interval::Interval;
 use rayon::prelude::*;
@@ -170,7 +170,7 @@ impl Renderer {
     }
 
     /// Traces and shades the ray through image position (`x`, `y`) (pixel units).
-    pub fn sample(&self, x: f64, y: f64, c: &mut Counters, scratch: &mut Vec<Interval>) -> Pixel {
+    pub fn sample(&self, x: f64, y: f64, c: &mut Counters, scratch: &mut Scratch) -> Pixel {
         let ray = self.camera.ray(x, y);
         c.primary_rays += 1;
         let before = c.enclosures;
@@ -216,7 +216,7 @@ impl Renderer {
     ) -> Result<TileResult, Cancelled> {
         let step = step.max(1);
         let mut c = Counters::default();
-        let mut scratch = Vec::new();
+        let mut scratch = Scratch::default();
         let mut pixels = vec![Pixel::background(self.background); (tile.w * tile.h) as usize];
         for by in (0..tile.h).step_by(step as usize) {
             if cancel.load(Ordering::Relaxed) {

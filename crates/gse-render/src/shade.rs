@@ -3,7 +3,7 @@
 
 use crate::counters::Counters;
 use crate::solver::{Query, Solver};
-use crate::world::World;
+use crate::world::{Scratch, World};
 use glam::DVec3;
 use gse_core::Ray;
 use gse_core::scene::{Light, LightKind};
@@ -60,7 +60,7 @@ pub fn shade(
     shadows: bool,
     s: &Surface,
     c: &mut Counters,
-    scratch: &mut Vec<Interval>,
+    scratch: &mut Scratch,
 ) -> [f64; 3] {
     use gse_core::Field;
     let (x, n) = (s.x, s.normal);

@@ -112,6 +112,16 @@ pub struct Hit {
     pub certified: bool,
 }
 
+/// The memory a thread's traces reuse, so that tracing a ray allocates nothing once it is warm:
+/// the segments searched, an object's active atoms and its restricted root functions.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    segments: Vec<Interval>,
+    active: Vec<u32>,
+    /// Per object, the root function of its active atoms (kept for its memory).
+    local: Vec<Option<RootFn>>,
+}
+
 /// All objects, and the extent that holds them.
 #[derive(Clone, Debug)]
 pub struct World {
@@ -182,6 +192,10 @@ impl World {
     }
 
     /// The nearest hit along `ray` with t in `range` (First), or any hit (Any).
+    ///
+    /// An object whose terms vanish outside their atoms' balls is searched with only the
+    /// atoms the ray passes through ([`RootFn::local_segments`]): the same function on the
+    /// segments searched, in k terms instead of n.
     pub fn trace(
         &self,
         solver: &dyn Solver,
@@ -189,18 +203,40 @@ impl World {
         range: Interval,
         query: Query,
         c: &mut Counters,
-        scratch: &mut Vec<Interval>,
+        scratch: &mut Scratch,
     ) -> Option<Hit> {
         let mut best: Option<Hit> = None;
+        if scratch.local.len() < self.objects.len() {
+            scratch.local.resize_with(self.objects.len(), || None);
+        }
         for (i, o) in self.objects.iter().enumerate() {
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });
-            o.region.clip_into(ray, limit, scratch);
-            if scratch.is_empty() {
+            let Scratch {
+                segments,
+                active,
+                local,
+            } = scratch;
+            let root = if o.root.local_segments(ray, limit, segments, active) {
+                if active.is_empty() {
+                    continue;
+                }
+                match &mut local[i] {
+                    Some(l) => {
+                        o.root.restrict_into(active, l);
+                        &*l
+                    }
+                    slot @ None => &*slot.insert(o.root.restricted(active)),
+                }
+            } else {
+                o.region.clip_into(ray, limit, segments);
+                &o.root
+            };
+            if segments.is_empty() {
                 continue;
             }
-            if let Some(root) = solver.find(&o.root, ray, scratch, query, c) {
+            if let Some(root) = solver.find(root, ray, segments, query, c) {
                 let hit = Hit {
                     t: root.t,
                     object: i,

@@ -55,6 +55,8 @@ pub(crate) use sum::sum_interval;
 pub use sum::{Term, TermSum};
 
 use crate::BlinnBlobs;
+use crate::ball_tree::BallTree;
+use crate::bounds::{Ball, merge_sorted};
 use crate::compact::{CompactBlobs, Falloff};
 use crate::field::{Enclosure, Field};
 use crate::model::{BumpFn, GseModel, ShapeFamily};
@@ -69,6 +71,9 @@ pub struct RootFn {
     kind: Kind,
     feature_size: f64,
     centres: Vec<DVec3>,
+    /// For a family whose terms are exactly 0 outside their atoms' balls (Wyvill's, POV-Ray's):
+    /// the hierarchy of those balls, term i's ball i. See [`RootFn::local_segments`].
+    local: Option<BallTree>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -140,10 +145,87 @@ impl RootFn {
     }
 
     fn with(kind: Kind, field: &AnyField) -> RootFn {
+        let local = match (&kind, field) {
+            (Kind::Wyvill(_), AnyField::Soft(m)) => Some(support_balls(m.atoms())),
+            (Kind::PovBlob(_), AnyField::Blob(m)) => Some(support_balls(m.atoms())),
+            _ => None,
+        };
         RootFn {
             kind,
             feature_size: field.feature_size(),
             centres: field.centres(),
+            local,
+        }
+    }
+
+    /// Where a ray can meet the surface, and which terms can matter there — for a family whose
+    /// terms are exactly 0 outside their atoms' balls. Writes the parts of `range` along `ray`
+    /// inside some atom's ball into `segments` (sorted, disjoint) and the atoms whose balls
+    /// meet `range` into `active` (ascending), and returns `true`; returns `false`, writing
+    /// nothing, for any other root function.
+    ///
+    /// Sound because every term left out is 0 on all of `segments`: the hierarchy reports
+    /// every ball whose exact chord meets `range` ([`BallTree::for_each_chord`]), so an atom
+    /// not reported is farther than its radius from every point of the ray in `range`, where
+    /// K(r²/R²) = 0 exactly. [`RootFn::restrict_into`] then sums the active terms only: the same
+    /// function on the segments, in k terms instead of n.
+    pub fn local_segments(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        segments: &mut Vec<Interval>,
+        active: &mut Vec<u32>,
+    ) -> bool {
+        let Some(tree) = &self.local else {
+            return false;
+        };
+        segments.clear();
+        active.clear();
+        tree.for_each_chord(ray, range, |i, chord| {
+            segments.push(chord);
+            active.push(i);
+        });
+        merge_sorted(segments);
+        active.sort_unstable();
+        true
+    }
+
+    /// This root function with only the terms `active` (ascending indices, as
+    /// [`RootFn::local_segments`] gives them), into `out`, whose memory is reused when it holds
+    /// the same family. A root function without per-atom terms is copied whole.
+    pub fn restrict_into(&self, active: &[u32], out: &mut RootFn) {
+        match (&self.kind, &mut out.kind) {
+            (Kind::Wyvill(s), Kind::Wyvill(o)) => s.restrict_into(active, o),
+            (Kind::PovBlob(s), Kind::PovBlob(o)) => s.restrict_into(active, o),
+            _ => {
+                *out = self.restricted(active);
+                return;
+            }
+        }
+        out.feature_size = self.feature_size;
+        out.centres.clear();
+        out.centres
+            .extend(active.iter().map(|&i| self.centres[i as usize]));
+        out.local = None;
+    }
+
+    /// [`RootFn::restrict_into`] a new root function.
+    pub fn restricted(&self, active: &[u32]) -> RootFn {
+        fn only<S: TermShape>(s: &TermSum<S>, active: &[u32]) -> TermSum<S> {
+            let mut out = TermSum::new(s.shape().clone(), 0.0, []);
+            s.restrict_into(active, &mut out);
+            out
+        }
+        let kind = match &self.kind {
+            Kind::Wyvill(s) => Kind::Wyvill(only(s, active)),
+            Kind::PovBlob(s) => Kind::PovBlob(only(s, active)),
+            _ => return self.clone(),
+        };
+        RootFn {
+            kind,
+            feature_size: self.feature_size,
+            centres: active.iter().map(|&i| self.centres[i as usize]).collect(),
+            local: None,
         }
     }
 
@@ -294,20 +376,29 @@ fn blinn_terms(m: &BlinnBlobs) -> TermSum<BlinnTerm> {
 }
 
 /// A compact-support field's F = T − Σ s_i K(r_i²/R_i²) (Wyvill's, POV-Ray's), its falloff
-/// K as the term `shape`; atoms of strength 0 add nothing.
+/// K as the term `shape`. Term i is atom i — one of strength 0 included, adding an exact 0 — so
+/// that the terms line up with [`support_balls`].
 fn compact_terms<K: Falloff, S: TermShape<Param = ()>>(
     m: &CompactBlobs<K>,
     shape: S,
 ) -> TermSum<S> {
-    let terms = m
-        .atoms()
-        .iter()
-        .filter(|a| a.strength() != 0.0)
-        .map(|a| Term {
-            centre: a.centre_pos(),
-            weight: -a.strength(),
-            unit: a.radius() * a.radius(),
-            param: (),
-        });
+    let terms = m.atoms().iter().map(|a| Term {
+        centre: a.centre_pos(),
+        weight: -a.strength(),
+        unit: a.radius() * a.radius(),
+        param: (),
+    });
     TermSum::new(shape, m.threshold(), terms)
+}
+
+/// The hierarchy of a compact family's atom balls (centre, R): outside ball i, term i is 0.
+fn support_balls<K: Falloff>(atoms: &[crate::compact::CompactAtom<K>]) -> BallTree {
+    let balls: Vec<Ball> = atoms
+        .iter()
+        .map(|a| Ball {
+            centre: a.centre_pos(),
+            radius: a.radius(),
+        })
+        .collect();
+    BallTree::new(&balls)
 }

@@ -337,6 +337,30 @@ impl<S: TermShape> TermSum<S> {
         }
     }
 
+    /// The terms `active` (indices into these, ascending) as a sum of their own into `out`,
+    /// whose vectors are reused: the same offset and shape, so where every other term is 0 the
+    /// two sums are equal.
+    pub fn restrict_into(&self, active: &[u32], out: &mut TermSum<S>) {
+        fn gather<T: Copy>(src: &[T], active: &[u32], dst: &mut Vec<T>) {
+            dst.clear();
+            dst.extend(active.iter().map(|&i| src[i as usize]));
+            if let Some(&last) = dst.last() {
+                dst.resize(dst.len().div_ceil(LANES) * LANES, last);
+            }
+        }
+        debug_assert!(active.iter().all(|&i| (i as usize) < self.n));
+        out.shape.clone_from(&self.shape);
+        out.offset = self.offset;
+        out.n = active.len();
+        gather(&self.xs, active, &mut out.xs);
+        gather(&self.ys, active, &mut out.ys);
+        gather(&self.zs, active, &mut out.zs);
+        gather(&self.magnitudes, active, &mut out.magnitudes);
+        gather(&self.weights, active, &mut out.weights);
+        gather(&self.inv_unit, active, &mut out.inv_unit);
+        gather(&self.params, active, &mut out.params);
+    }
+
     /// The shape.
     pub fn shape(&self) -> &S {
         &self.shape

@@ -1,0 +1,355 @@
+//! A bounding-volume hierarchy over balls: which of n balls a ray passes through, and where, in
+//! O(log n + k) ball tests instead of n.
+//!
+//! Every node is a ball that holds its children's balls, and the test at every node is the leaf
+//! test itself, [`Ball::clip`], whose interval holds the exact chord. So the tree can only ever
+//! skip a ball that the ray misses within the range asked for: a node whose (enlarged) ball the
+//! ray misses, or meets only outside the range, holds no child ball the ray meets there. The
+//! containment is made to hold in floating point by rounding each node's radius up (see
+//! [`BallTree::new`]).
+//!
+//! Built top down: split at the median along the axis where the centres spread most, down to
+//! [`LEAF`] balls. The topology depends only on the balls' centres, and [`BallTree::refit`]
+//! recomputes the node balls bottom up for moved or resized balls, so an editor that drags an
+//! atom need not rebuild.
+
+use crate::bounds::Ball;
+use crate::ray::Ray;
+use glam::DVec3;
+use gse_interval::Interval;
+
+/// The most balls in a leaf.
+const LEAF: usize = 4;
+
+/// Relative slack on a node's radius: covers the rounding of the distance and sum it is computed
+/// from (a few ulps), so the node ball holds its children's balls exactly.
+const SLACK: f64 = 1e-12;
+
+/// The deepest a tree of `MAX_POINTS`-sized models gets is ~20; the stack has room to spare.
+const STACK: usize = 64;
+
+/// See the module docs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BallTree {
+    nodes: Vec<Node>,
+    /// The balls in leaf order, and their indices in the order given.
+    balls: Vec<Ball>,
+    index: Vec<u32>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Node {
+    ball: Ball,
+    /// A leaf: its balls are `balls[first..first + count]`. An inner node (`count == 0`): its
+    /// children are nodes `first` and `first + 1`.
+    first: u32,
+    count: u32,
+}
+
+impl BallTree {
+    /// The tree over `balls` (any number, none included).
+    pub fn new(balls: &[Ball]) -> BallTree {
+        let mut index: Vec<u32> = (0..balls.len() as u32).collect();
+        let mut tree = BallTree {
+            nodes: Vec::with_capacity(2 * balls.len().div_ceil(LEAF)),
+            balls: Vec::new(),
+            index: Vec::new(),
+        };
+        if !balls.is_empty() {
+            tree.nodes.push(Node {
+                ball: Ball {
+                    centre: DVec3::ZERO,
+                    radius: 0.0,
+                },
+                first: 0,
+                count: 0,
+            });
+            tree.split(0, balls, &mut index, 0);
+        }
+        tree.balls = index.iter().map(|&i| balls[i as usize]).collect();
+        tree.index = index;
+        tree.refit_nodes();
+        tree
+    }
+
+    /// Makes node `node` the tree over `index[..]` (offset `base` in the whole order).
+    fn split(&mut self, node: usize, balls: &[Ball], index: &mut [u32], base: usize) {
+        if index.len() <= LEAF {
+            self.nodes[node].first = base as u32;
+            self.nodes[node].count = index.len() as u32;
+            return;
+        }
+        let (lo, hi) = index.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &i| {
+                let c = balls[i as usize].centre;
+                (lo.min(c), hi.max(c))
+            },
+        );
+        let spread = hi - lo;
+        let axis = if spread.x >= spread.y && spread.x >= spread.z {
+            0
+        } else if spread.y >= spread.z {
+            1
+        } else {
+            2
+        };
+        let mid = index.len() / 2;
+        // Ties broken by index, so the tree is the same however the sort proceeds.
+        index.select_nth_unstable_by(mid, |&a, &b| {
+            let (ca, cb) = (balls[a as usize].centre, balls[b as usize].centre);
+            ca[axis].total_cmp(&cb[axis]).then(a.cmp(&b))
+        });
+        let first = self.nodes.len();
+        let empty = self.nodes[node];
+        self.nodes.push(empty);
+        self.nodes.push(empty);
+        self.nodes[node].first = first as u32;
+        self.nodes[node].count = 0;
+        let (left, right) = index.split_at_mut(mid);
+        self.split(first, balls, left, base);
+        self.split(first + 1, balls, right, base + mid);
+    }
+
+    /// Gives the balls new centres and radii (`balls` in the order the tree was built with,
+    /// the same number) and recomputes the node balls; the topology stays, so a tree over
+    /// balls that moved far stays correct but may get slower.
+    pub fn refit(&mut self, balls: &[Ball]) {
+        assert_eq!(
+            balls.len(),
+            self.index.len(),
+            "refit with another number of balls"
+        );
+        for (b, &i) in self.balls.iter_mut().zip(&self.index) {
+            *b = balls[i as usize];
+        }
+        self.refit_nodes();
+    }
+
+    /// Every node's ball from its subtree's balls, children before parents (they come after
+    /// their parents in `nodes`).
+    fn refit_nodes(&mut self) {
+        for n in (0..self.nodes.len()).rev() {
+            let node = self.nodes[n];
+            let ball = if node.count > 0 {
+                let r = node.first as usize..(node.first + node.count) as usize;
+                enclosing(&self.balls[r])
+            } else {
+                let c = node.first as usize;
+                enclosing(&[self.nodes[c].ball, self.nodes[c + 1].ball])
+            };
+            self.nodes[n].ball = ball;
+        }
+    }
+
+    /// How many balls.
+    pub fn len(&self) -> usize {
+        self.balls.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.balls.is_empty()
+    }
+
+    /// Calls `f(i, chord)` for every ball `i` (in the order given to [`BallTree::new`]) whose
+    /// chord along `ray` meets `range`, with that chord cut to `range`: an interval that holds
+    /// every t in `range` where the ray is inside the ball. Balls the ray misses in `range`
+    /// are not visited.
+    pub fn for_each_chord(&self, ray: &Ray, range: Interval, mut f: impl FnMut(u32, Interval)) {
+        if self.nodes.is_empty() || range.is_empty() {
+            return;
+        }
+        let meets = |b: &Ball| {
+            b.clip(ray).and_then(|(t0, t1)| {
+                let chord = Interval::new(t0, t1).ok()?.intersection(range);
+                (!chord.is_empty()).then_some(chord)
+            })
+        };
+        let mut stack = [0u32; STACK];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = self.nodes[stack[top] as usize];
+            if meets(&node.ball).is_none() {
+                continue;
+            }
+            if node.count > 0 {
+                let r = node.first as usize..(node.first + node.count) as usize;
+                for (b, &i) in self.balls[r.clone()].iter().zip(&self.index[r]) {
+                    if let Some(chord) = meets(b) {
+                        f(i, chord);
+                    }
+                }
+            } else {
+                stack[top] = node.first;
+                stack[top + 1] = node.first + 1;
+                top += 2;
+            }
+        }
+    }
+
+    /// Calls `f(i)` for every ball `i` that holds `x`.
+    pub fn for_each_containing(&self, x: DVec3, mut f: impl FnMut(u32)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        // Enlarged by the rounding of the distance, so a ball that holds x is never skipped.
+        let holds = |b: &Ball| (x - b.centre).length() <= b.radius * (1.0 + SLACK);
+        let mut stack = [0u32; STACK];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = self.nodes[stack[top] as usize];
+            if !holds(&node.ball) {
+                continue;
+            }
+            if node.count > 0 {
+                let r = node.first as usize..(node.first + node.count) as usize;
+                for (b, &i) in self.balls[r.clone()].iter().zip(&self.index[r]) {
+                    if holds(b) {
+                        f(i);
+                    }
+                }
+            } else {
+                stack[top] = node.first;
+                stack[top + 1] = node.first + 1;
+                top += 2;
+            }
+        }
+    }
+}
+
+/// A ball that holds every one of `balls`: centred on their bounding box, its radius the
+/// farthest reach from there, rounded up by [`SLACK`] (the distance and the sum each round by
+/// at most a few ulps, far below it).
+fn enclosing(balls: &[Ball]) -> Ball {
+    let (lo, hi) = balls.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), b| (lo.min(b.centre - b.radius), hi.max(b.centre + b.radius)),
+    );
+    let centre = 0.5 * (lo + hi);
+    let radius = balls
+        .iter()
+        .map(|b| (b.centre - centre).length() + b.radius)
+        .fold(0.0, f64::max);
+    Ball {
+        centre,
+        radius: radius * (1.0 + SLACK),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    fn random_balls(n: usize, seed: u64) -> Vec<Ball> {
+        let mut rng = SplitMix64::new(seed);
+        (0..n)
+            .map(|_| Ball {
+                centre: DVec3::new(
+                    rng.range(-10.0, 10.0),
+                    rng.range(-10.0, 10.0),
+                    rng.range(-10.0, 10.0),
+                ),
+                radius: rng.range(0.1, 2.0),
+            })
+            .collect()
+    }
+
+    /// The chords the tree reports against every ball tested on its own.
+    fn brute(balls: &[Ball], ray: &Ray, range: Interval) -> Vec<(u32, Interval)> {
+        let mut out = Vec::new();
+        for (i, b) in balls.iter().enumerate() {
+            if let Some((t0, t1)) = b.clip(ray) {
+                let c = Interval::new(t0, t1).unwrap().intersection(range);
+                if !c.is_empty() {
+                    out.push((i as u32, c));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_tree_finds_exactly_the_balls_each_ray_meets() {
+        let mut rng = SplitMix64::new(7);
+        for n in [0, 1, 3, 4, 5, 17, 200, 1000] {
+            let balls = random_balls(n, n as u64 + 1);
+            let tree = BallTree::new(&balls);
+            assert_eq!(tree.len(), n);
+            for _ in 0..200 {
+                let origin = DVec3::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0), 40.0);
+                let target = DVec3::new(
+                    rng.range(-10.0, 10.0),
+                    rng.range(-10.0, 10.0),
+                    rng.range(-10.0, 10.0),
+                );
+                let ray = Ray::new(origin, target - origin);
+                let range = Interval::new(rng.range(0.0, 0.8), rng.range(0.9, 2.0)).unwrap();
+                let mut got = Vec::new();
+                tree.for_each_chord(&ray, range, |i, c| got.push((i, c)));
+                got.sort_by_key(|&(i, _)| i);
+                assert_eq!(got, brute(&balls, &ray, range), "n = {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn rays_that_graze_a_ball_are_never_culled_by_its_nodes() {
+        // Each ray passes one ball's rim at r (1 − 10⁻¹²) from far away: the ball's own test
+        // keeps it, and so must every node above it.
+        let balls = random_balls(500, 3);
+        let tree = BallTree::new(&balls);
+        for (i, b) in balls.iter().enumerate() {
+            let side = DVec3::new(0.3, 1.0, -0.2).normalize();
+            let dir = side.cross(DVec3::Z).normalize();
+            let p = b.centre + side * b.radius * (1.0 - 1e-12);
+            let ray = Ray::new(p - dir * 1e6, dir);
+            let range = Interval::new(0.0, f64::INFINITY).unwrap();
+            let mut hit = false;
+            tree.for_each_chord(&ray, range, |j, _| hit |= j as usize == i);
+            assert!(hit, "ball {i} culled");
+        }
+    }
+
+    #[test]
+    fn refit_follows_moved_balls_and_containing_finds_every_holder() {
+        let mut balls = random_balls(300, 11);
+        let mut tree = BallTree::new(&balls);
+        for b in &mut balls {
+            b.centre += DVec3::new(3.0, -1.0, 0.5);
+            b.radius *= 1.5;
+        }
+        tree.refit(&balls);
+        assert_eq!(tree, {
+            let mut t = tree.clone();
+            t.refit(&balls);
+            t
+        });
+        let mut rng = SplitMix64::new(5);
+        for _ in 0..500 {
+            let x = DVec3::new(
+                rng.range(-12.0, 14.0),
+                rng.range(-12.0, 12.0),
+                rng.range(-12.0, 12.0),
+            );
+            let mut got = Vec::new();
+            tree.for_each_containing(x, |i| got.push(i));
+            got.sort();
+            let want: Vec<u32> = (0..balls.len() as u32)
+                .filter(|&i| balls[i as usize].contains(x))
+                .collect();
+            assert!(want.iter().all(|i| got.contains(i)), "a holder was skipped");
+            assert!(got.len() <= want.len() + 1);
+        }
+        // And rays see the moved balls.
+        let ray = Ray::new(DVec3::new(0.0, 0.0, 50.0), DVec3::NEG_Z);
+        let range = Interval::new(0.0, 100.0).unwrap();
+        let mut got = Vec::new();
+        tree.for_each_chord(&ray, range, |i, c| got.push((i, c)));
+        got.sort_by_key(|&(i, _)| i);
+        assert_eq!(got, brute(&balls, &ray, range));
+    }
+}
