@@ -9,12 +9,27 @@
 //! centres and pixel corners.
 
 use gse_core::AnyField;
-use gse_core::scene::Scene;
+use gse_core::scene::{LightKind, Scene};
 use std::path::Path;
 use std::process::Command;
 
+/// How POV-Ray is to draw the blobs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Look {
+    /// Flat white on black, no lights: a hit mask.
+    Mask,
+    /// The scene's lights (with POV-Ray's shadows) and each object's material: the same work
+    /// as `gse render`, for timing the two side by side.
+    Shaded,
+}
+
 /// The `[[blob]]` objects of `scene` as POV-Ray 3.7 source for a `width × height` image.
 pub fn blob_source(scene: &Scene, width: u32, height: u32) -> String {
+    pov_source(scene, width, height, Look::Mask)
+}
+
+/// The `[[blob]]` objects of `scene` as POV-Ray 3.7 source, drawn as `look` says.
+pub fn pov_source(scene: &Scene, width: u32, height: u32, look: Look) -> String {
     let c = &scene.camera;
     // GSE's pinhole camera (gse-render's `Camera::new`).
     let forward = (c.look_at() - c.position()).normalize();
@@ -26,9 +41,15 @@ pub fn blob_source(scene: &Scene, width: u32, height: u32) -> String {
     let mut out = String::from(
         "// Generated from a GSE scene by tests/pov.rs: its [[blob]] objects as POV-Ray sees them.\n\
          #version 3.7;\n\
-         global_settings { assumed_gamma 1.0 }\n\
-         background { rgb 0 }\n",
+         global_settings { assumed_gamma 1.0 }\n",
     );
+    out += &match look {
+        Look::Mask => "background { rgb 0 }\n".to_string(),
+        Look::Shaded => {
+            let b = scene.image.background();
+            format!("background {{ rgb <{}, {}, {}> }}\n", b[0], b[1], b[2])
+        }
+    };
     out += &format!(
         "camera {{ perspective location {} direction {} right {} up {} }}\n",
         v(c.position()),
@@ -36,6 +57,21 @@ pub fn blob_source(scene: &Scene, width: u32, height: u32) -> String {
         v(right * (2.0 * half_width)),
         v(up * (2.0 * half_height)),
     );
+    if look == Look::Shaded {
+        let centre = c.look_at();
+        for l in &scene.lights {
+            let colour = l.colour().map(|x| x * l.intensity());
+            let rgb = format!("rgb <{}, {}, {}>", colour[0], colour[1], colour[2]);
+            out += &match l.kind() {
+                LightKind::Point(p) => format!("light_source {{ {} color {rgb} }}\n", v(p)),
+                LightKind::Directional(d) => format!(
+                    "light_source {{ {} color {rgb} parallel point_at {} }}\n",
+                    v(centre + d * 1e4),
+                    v(centre)
+                ),
+            };
+        }
+    }
     for o in &scene.objects {
         if let AnyField::Blob(b) = &o.field {
             out += &format!("blob {{\n  threshold {:e}\n", b.threshold());
@@ -47,7 +83,23 @@ pub fn blob_source(scene: &Scene, width: u32, height: u32) -> String {
                     a.strength()
                 );
             }
-            out += "  pigment { rgb 1 } finish { ambient 1 diffuse 0 }\n}\n";
+            out += &match look {
+                Look::Mask => "  pigment { rgb 1 } finish { ambient 1 diffuse 0 }\n}\n".into(),
+                Look::Shaded => {
+                    let m = scene.material_of(o);
+                    let c = m.colour();
+                    format!(
+                        "  pigment {{ rgb <{}, {}, {}> }} finish {{ ambient {} diffuse {} phong {} phong_size {} }}\n}}\n",
+                        c[0],
+                        c[1],
+                        c[2],
+                        m.ambient(),
+                        m.diffuse(),
+                        m.specular(),
+                        m.shininess()
+                    )
+                }
+            };
         }
     }
     out

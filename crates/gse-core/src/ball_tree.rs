@@ -13,7 +13,7 @@
 //! recomputes the node balls bottom up for moved or resized balls, so an editor that drags an
 //! atom need not rebuild.
 
-use crate::bounds::Ball;
+use crate::bounds::{Ball, MARGIN};
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
@@ -166,12 +166,15 @@ impl BallTree {
                 (!chord.is_empty()).then_some(chord)
             })
         };
+        let Some(coarse) = NodeTest::new(ray, range) else {
+            return;
+        };
         let mut stack = [0u32; STACK];
         let mut top = 1;
         while top > 0 {
             top -= 1;
             let node = self.nodes[stack[top] as usize];
-            if meets(&node.ball).is_none() {
+            if !coarse.may_meet(&node.ball) {
                 continue;
             }
             if node.count > 0 {
@@ -217,6 +220,70 @@ impl BallTree {
                 top += 2;
             }
         }
+    }
+}
+
+/// The test at inner nodes and leaves' parents: whether a ray may pass through a ball within a
+/// range of t — never false where [`Ball::clip`] would report a chord meeting the range, and
+/// cheaper (no square root or division per ball).
+///
+/// With w = o − c, a = v·v, b = w·v, C = |w × v|², X = a·r'² for the enlarged radius
+/// r' = r (1 + [`MARGIN`]):
+/// - the line meets the enlarged ball iff D = X − C ≥ 0. [`Ball::clip`] bounds D's rounding
+///   by 16u(X + C') + 28u·W·√C' (W = |w||v|); here W·√C' ≤ (W² + C')/2 replaces the product,
+///   with W² = fl(|w|² a) rounded up by 20u: **D's slack** 16u(X + C') + 14u(W² + C'), at
+///   least the bound it covers, with no square root;
+/// - the chord lies within t* ± r'/|v| (t* = −b/a, where the line comes closest: a chord is no
+///   longer than the diameter). The computed t* = fl(−b · fl(1/a)) is within 5u·|w|/|v| + 3u|t*|
+///   of the exact one, and r'/|v| = r'·fl(1/√a) within 3u of its value: **the range's slack**
+///   10⁻⁹ (|w|/|v| + r'/|v| + |t*|) is over 10⁶ times that.
+///
+/// The test `rays_that_graze_a_ball_are_never_culled_by_its_nodes` holds it against the leaves'
+/// exact test at the rim, from 10⁶ and 10¹² away.
+struct NodeTest {
+    origin: DVec3,
+    dir: DVec3,
+    a: f64,
+    inv_a: f64,
+    inv_len: f64,
+    lo: f64,
+    hi: f64,
+}
+
+impl NodeTest {
+    /// `None` where no ball can be met: a zero direction or an empty range.
+    fn new(ray: &Ray, range: Interval) -> Option<NodeTest> {
+        let a = ray.dir.length_squared();
+        if a == 0.0 || !a.is_finite() || range.is_empty() {
+            return None;
+        }
+        Some(NodeTest {
+            origin: ray.origin,
+            dir: ray.dir,
+            a,
+            inv_a: 1.0 / a,
+            inv_len: 1.0 / a.sqrt(),
+            lo: range.lo(),
+            hi: range.hi(),
+        })
+    }
+
+    #[inline]
+    fn may_meet(&self, ball: &Ball) -> bool {
+        const U: f64 = f64::EPSILON * 0.5;
+        let w = self.origin - ball.centre;
+        let b = w.dot(self.dir);
+        let c2 = w.cross(self.dir).length_squared();
+        let r = ball.radius * (1.0 + MARGIN);
+        let x = self.a * r * r;
+        let w2 = w.length_squared() * self.a * (1.0 + 20.0 * U);
+        if x - c2 + 16.0 * U * (x + c2) + 14.0 * U * (w2 + c2) < 0.0 {
+            return false;
+        }
+        let t_star = -b * self.inv_a;
+        let reach = r * self.inv_len;
+        let pad = 1e-9 * (w.length() * self.inv_len + reach + t_star.abs());
+        t_star - reach - pad <= self.hi && t_star + reach + pad >= self.lo
     }
 }
 
@@ -306,12 +373,89 @@ mod tests {
             let side = DVec3::new(0.3, 1.0, -0.2).normalize();
             let dir = side.cross(DVec3::Z).normalize();
             let p = b.centre + side * b.radius * (1.0 - 1e-12);
-            let ray = Ray::new(p - dir * 1e6, dir);
-            let range = Interval::new(0.0, f64::INFINITY).unwrap();
-            let mut hit = false;
-            tree.for_each_chord(&ray, range, |j, _| hit |= j as usize == i);
-            assert!(hit, "ball {i} culled");
+            for far in [1e6, 1e12] {
+                let ray = Ray::new(p - dir * far, dir);
+                let (t0, t1) = b.clip(&ray).expect("the ball's own test keeps the ray");
+                // The whole line, and a range that ends just inside the chord.
+                for range in [
+                    Interval::new(0.0, f64::INFINITY).unwrap(),
+                    Interval::new(0.0, t0 + 1e-3 * (t1 - t0)).unwrap(),
+                ] {
+                    let mut hit = false;
+                    tree.for_each_chord(&ray, range, |j, _| hit |= j as usize == i);
+                    assert!(hit, "ball {i} culled from {far} away in {range}");
+                }
+            }
         }
+    }
+
+    #[test]
+    fn the_node_test_keeps_every_ray_the_exact_test_keeps() {
+        // Rays past a ball at r'(1 + δ), δ from −10⁻³ to +10⁻³ (the exact test's slack keeps
+        // some just outside), from near and very far, and ranges that end exactly where the
+        // exact chord starts or start where it ends: whatever Ball::clip keeps, the node test
+        // must keep. Fails with either of the node test's slacks removed.
+        let mut rng = SplitMix64::new(17);
+        let (mut kept, mut outside) = (0, 0);
+        for _ in 0..400 {
+            let ball = Ball {
+                centre: DVec3::new(
+                    rng.range(-5.0, 5.0),
+                    rng.range(-5.0, 5.0),
+                    rng.range(-5.0, 5.0),
+                ),
+                radius: rng.range(0.01, 3.0),
+            };
+            let side = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            )
+            .normalize();
+            let dir = side.any_orthonormal_vector() * rng.range(0.5, 2.0);
+            let r = ball.radius * (1.0 + MARGIN);
+            for far in [1.0, 1e3, 1e6, 1e12] {
+                for k in 3..=16 {
+                    for sign in [-1.0, 0.0, 1.0] {
+                        let delta = sign * 10f64.powi(-k);
+                        let p = ball.centre + side * r * (1.0 + delta);
+                        let ray = Ray::new(p - dir * (far * r / dir.length()), dir);
+                        let Some((t0, t1)) = ball.clip(&ray) else {
+                            continue;
+                        };
+                        kept += 1;
+                        outside += usize::from(delta > 0.0);
+                        for range in [
+                            Interval::new(0.0, f64::INFINITY).unwrap(),
+                            Interval::new(t0 - 1.0, t0).unwrap(),
+                            Interval::new(t1, f64::INFINITY).unwrap(),
+                        ] {
+                            let test = NodeTest::new(&ray, range).unwrap();
+                            assert!(
+                                test.may_meet(&ball),
+                                "{ball:?} culled: δ {delta}, from {far}, {range}"
+                            );
+                        }
+                    }
+                }
+                // Through the centre, where the chord is the diameter.
+                let ray = Ray::new(ball.centre - dir * (far * r / dir.length()), dir);
+                let (t0, t1) = ball.clip(&ray).unwrap();
+                for range in [
+                    Interval::new(t0 - 1.0, t0).unwrap(),
+                    Interval::new(t1, f64::INFINITY).unwrap(),
+                ] {
+                    assert!(
+                        NodeTest::new(&ray, range).unwrap().may_meet(&ball),
+                        "{ball:?} culled through its centre from {far}, {range}"
+                    );
+                }
+            }
+        }
+        assert!(
+            outside > 0 && kept > outside,
+            "{kept} kept, {outside} of them just outside"
+        );
     }
 
     #[test]

@@ -23,7 +23,7 @@ pub struct Ball {
 /// Relative enlargement of every ball's radius before a ray is clipped to it: room for the
 /// rounding in radii that were derived (a cut-off's square root, a shrunk ball's proof), which
 /// is a few ulps, far below this.
-const MARGIN: f64 = 1e-7;
+pub(crate) const MARGIN: f64 = 1e-7;
 
 impl Ball {
     /// The ray parameters where the ray is inside the (slightly enlarged) ball, if any: an

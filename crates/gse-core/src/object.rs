@@ -83,6 +83,41 @@ impl AnyField {
         }
     }
 
+    /// Atom `i`'s term at `x` (see [`AnyField::for_each_atom_term`]); 0 for a GSE model.
+    pub fn atom_term(&self, i: usize, x: DVec3) -> f64 {
+        fn one<A: Atom>(atoms: &[A], i: usize, x: DVec3) -> f64 {
+            atoms
+                .get(i)
+                .map_or(0.0, |a| a.term((x - a.centre()).length_squared()))
+        }
+        match self {
+            AnyField::Gse(_) => 0.0,
+            AnyField::Blinn(m) => one(m.atoms(), i, x),
+            AnyField::Soft(m) => one(m.atoms(), i, x),
+            AnyField::Blob(m) => one(m.atoms(), i, x),
+        }
+    }
+
+    /// Each atom's ball of reach (where its term matters: R for the compact families, the
+    /// cut-off for Blinn), in atom order; `None` for a GSE model.
+    pub fn atom_reach_balls(&self) -> Option<Vec<crate::Ball>> {
+        fn balls<A: Atom>(atoms: &[A]) -> Vec<crate::Ball> {
+            atoms
+                .iter()
+                .map(|a| crate::Ball {
+                    centre: a.centre(),
+                    radius: a.reach(),
+                })
+                .collect()
+        }
+        match self {
+            AnyField::Gse(_) => None,
+            AnyField::Blinn(m) => Some(balls(m.atoms())),
+            AnyField::Soft(m) => Some(balls(m.atoms())),
+            AnyField::Blob(m) => Some(balls(m.atoms())),
+        }
+    }
+
     /// Never true: every field has at least one point or atom.
     pub fn is_empty(&self) -> bool {
         false

@@ -4,6 +4,8 @@
 use crate::counters::Counters;
 use crate::solver::{Query, Solver, SolverKind};
 use glam::DVec3;
+use gse_core::ball_tree::BallTree;
+use gse_core::bounds::merge_sorted;
 use gse_core::scene::{Material, Scene};
 use gse_core::{AnyField, Ball, Bounds, Field, Ray, RootFn};
 use gse_interval::Interval;
@@ -79,6 +81,9 @@ pub struct WorldObject {
     pub material: Material,
     /// Each atom's colour, when the surface blends them (a molecule coloured by element).
     pub atom_colours: Option<Vec<[f64; 3]>>,
+    /// With the colours, the hierarchy of the atoms' balls of reach: a blend visits only the
+    /// atoms near the hit.
+    atom_tree: Option<BallTree>,
 }
 
 impl WorldObject {
@@ -91,12 +96,20 @@ impl WorldObject {
             return plain;
         };
         let (mut sum, mut weight) = (DVec3::ZERO, 0.0);
-        self.field.for_each_atom_term(x, |i, w| {
+        let mut blend = |i: usize, w: f64| {
             if w > 0.0 {
                 sum += DVec3::from_array(colours[i]) * w;
                 weight += w;
             }
-        });
+        };
+        // Beyond its reach an atom's term is 0 (compact families) or below its tail bound,
+        // a ten-thousandth of the threshold shared among all atoms (Blinn): no colour to add.
+        match &self.atom_tree {
+            Some(tree) => tree.for_each_containing(x, |i| {
+                blend(i as usize, self.field.atom_term(i as usize, x));
+            }),
+            None => self.field.for_each_atom_term(x, blend),
+        }
         if weight > 0.0 { sum / weight } else { plain }
     }
 }
@@ -117,6 +130,7 @@ pub struct Hit {
 #[derive(Debug, Default)]
 pub struct Scratch {
     segments: Vec<Interval>,
+    chords: Vec<(u32, Interval)>,
     active: Vec<u32>,
     /// Per object, the root function of its active atoms (kept for its memory).
     local: Vec<Option<RootFn>>,
@@ -146,6 +160,12 @@ impl World {
                     .as_ref()
                     .filter(|m| m.by_element)
                     .map(|m| m.elements.iter().map(|e| e.cpk_colour()).collect()),
+                atom_tree: o
+                    .source
+                    .as_ref()
+                    .filter(|m| m.by_element)
+                    .and_then(|_| o.field.atom_reach_balls())
+                    .map(|b| BallTree::new(&b)),
             })
             .collect();
         let balls = objects.iter().map(|o| o.region.enclosing_ball()).collect();
@@ -213,26 +233,25 @@ impl World {
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });
-            let Scratch {
-                segments,
-                active,
-                local,
-            } = scratch;
-            let root = if o.root.local_segments(ray, limit, segments, active) {
-                if active.is_empty() {
-                    continue;
-                }
-                match &mut local[i] {
-                    Some(l) => {
-                        o.root.restrict_into(active, l);
-                        &*l
+            if o.root.local_chords(ray, limit, &mut scratch.chords) {
+                if let Some(root) = trace_pieces(&o.root, i, solver, ray, query, c, scratch) {
+                    let hit = Hit {
+                        t: root.t,
+                        object: i,
+                        certified: root.certified,
+                    };
+                    if query == Query::Any {
+                        return Some(hit);
                     }
-                    slot @ None => &*slot.insert(o.root.restricted(active)),
+                    if best.is_none_or(|h| root.t < h.t) {
+                        best = Some(hit);
+                    }
                 }
-            } else {
-                o.region.clip_into(ray, limit, segments);
-                &o.root
-            };
+                continue;
+            }
+            let segments = &mut scratch.segments;
+            o.region.clip_into(ray, limit, segments);
+            let root = &o.root;
             if segments.is_empty() {
                 continue;
             }
@@ -264,4 +283,65 @@ impl World {
         };
         if n.dot(towards) < 0.0 { -n } else { n }
     }
+}
+
+/// How many atoms' chords start in each piece of a ray that [`trace_pieces`] searches.
+const PIECE: usize = 4;
+
+/// Searches a ray through an object whose terms vanish outside their atoms' balls, its chords
+/// in `scratch.chords` (sorted by start): piece by piece, front to back, each piece the span
+/// from one chord's start to the start of the chord [`PIECE`] later (the last to the end of
+/// the last chord), with the root function of only the atoms whose chords meet the piece —
+/// every other term is 0 throughout it. The first piece with a root gives it: every root of
+/// a later piece lies at or beyond this piece's end. With a hit in the first piece or two, a
+/// ray through a large molecule is searched with a few atoms instead of every one it passes.
+fn trace_pieces(
+    root: &RootFn,
+    object: usize,
+    solver: &dyn Solver,
+    ray: &Ray,
+    query: Query,
+    c: &mut Counters,
+    scratch: &mut Scratch,
+) -> Option<crate::solver::Root> {
+    let Scratch {
+        segments,
+        chords,
+        active,
+        local,
+    } = scratch;
+    let end = chords
+        .iter()
+        .map(|(_, t)| t.hi())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut first = 0;
+    while first < chords.len() {
+        let next = (first + PIECE).min(chords.len());
+        let t0 = chords[first].1.lo();
+        let t1 = chords.get(next).map_or(end, |(_, t)| t.lo());
+        segments.clear();
+        active.clear();
+        // The chords that meet [t0, t1]: they start by t1 (a prefix, as they are sorted) and
+        // end at t0 or later.
+        for (i, t) in chords.iter().take_while(|(_, t)| t.lo() <= t1) {
+            if t.hi() >= t0 {
+                active.push(*i);
+                segments.push(Interval::new(t.lo().max(t0), t.hi().min(t1)).unwrap_or(*t));
+            }
+        }
+        first = next;
+        merge_sorted(segments);
+        active.sort_unstable();
+        let piece = match &mut local[object] {
+            Some(l) => {
+                root.restrict_into(active, l);
+                &*l
+            }
+            slot @ None => &*slot.insert(root.restricted(active)),
+        };
+        if let Some(hit) = solver.find(piece, ray, segments, query, c) {
+            return Some(hit);
+        }
+    }
+    None
 }

@@ -190,6 +190,27 @@ impl RootFn {
         true
     }
 
+    /// [`RootFn::local_segments`] atom by atom: each atom whose ball meets `range`, with its
+    /// chord cut to `range`, into `chords` sorted by where the chords start; `false` (nothing
+    /// written) where the terms do not vanish outside balls. On any part P of `range`, the
+    /// atoms whose chords meet P are the only ones that can matter there: a search of P may
+    /// [restrict](RootFn::restrict_into) to them, which is how the renderer takes a ray
+    /// through a large molecule a few atoms at a time, front to back.
+    pub fn local_chords(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        chords: &mut Vec<(u32, Interval)>,
+    ) -> bool {
+        let Some(tree) = &self.local else {
+            return false;
+        };
+        chords.clear();
+        tree.for_each_chord(ray, range, |i, chord| chords.push((i, chord)));
+        chords.sort_unstable_by(|a, b| a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0)));
+        true
+    }
+
     /// This root function with only the terms `active` (ascending indices, as
     /// [`RootFn::local_segments`] gives them), into `out`, whose memory is reused when it holds
     /// the same family. A root function without per-atom terms is copied whole.
@@ -317,6 +338,16 @@ impl RootFn {
     /// ∇S at `x`. On the surface ∇S = c·∇F (F = 0 there): the same direction, so normals can
     /// be taken from it.
     pub fn gradient(&self, x: DVec3) -> DVec3 {
+        // Outside its ball a compact term is 0 with its gradient: only the balls holding x.
+        if let Some(tree) = &self.local {
+            let near =
+                |term: &mut dyn FnMut(usize)| tree.for_each_containing(x, |i| term(i as usize));
+            match &self.kind {
+                Kind::Wyvill(s) => return s.gradient_of(x, near),
+                Kind::PovBlob(s) => return s.gradient_of(x, near),
+                _ => {}
+            }
+        }
         on_term_sum!(&self.kind, s => s.gradient(x),
             Kind::Gse(s) => s.gradient(x),
             Kind::Field(f) | Kind::Reference(f) => f.gradient(x),

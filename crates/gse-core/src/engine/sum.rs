@@ -967,12 +967,18 @@ impl<S: TermShape> TermSum<S> {
     /// The sum's gradient at `x`. Components that are not finite (only at a gravity point) are
     /// 0, as in [`crate::field::formula_gradient`].
     pub fn gradient(&self, x: DVec3) -> DVec3 {
+        self.gradient_of(x, |term| (0..self.len()).for_each(term))
+    }
+
+    /// The gradient at `x` of the terms `visit` names (it calls its argument with each term's
+    /// index): the whole gradient where every other term's is 0 there.
+    pub fn gradient_of(&self, x: DVec3, visit: impl FnOnce(&mut dyn FnMut(usize))) -> DVec3 {
         let mut grad = DVec3::ZERO;
-        for i in 0..self.len() {
+        visit(&mut |i| {
             let (r, s, g) = self.point(i, x);
             let (_, dh) = self.shape.at(self.params[i], s);
             grad += r * (self.weights[i] * dh * g);
-        }
+        });
         DVec3::select(grad.is_finite_mask(), grad, DVec3::ZERO)
     }
 }
