@@ -5,9 +5,9 @@
 //! renders in this process. Both are timed in CPU seconds (every thread, from
 //! `/proc/self/stat`), each the fastest of the rounds, interleaved so that a busy machine slows
 //! both alike. The Blinn version of the molecule (r_vdW, blobbiness −2.3, threshold 1) is timed
-//! too; POV-Ray has no Blinn field.
+//! too, once (it is slow: its enclosures still visit every atom); POV-Ray has no Blinn field.
 //!
-//!     cargo bench -p gse-tests --bench povray_speed            # 512², 3 rounds
+//!     cargo bench -p gse-tests --bench povray_speed            # 512², 5 rounds
 //!     GSE_BENCH_SIZE=256 GSE_BENCH_ROUNDS=5 cargo bench -p gse-tests --bench povray_speed
 //!
 //! The images are written to `target/povray-speed/` to be looked at.
@@ -62,7 +62,7 @@ fn gse(scene: &Scene, size: u32, out: &Path) -> f64 {
 fn main() {
     // `cargo bench` passes `--bench`; nothing else is taken.
     let size = env_u32("GSE_BENCH_SIZE", 512);
-    let rounds = env_u32("GSE_BENCH_ROUNDS", 3).max(1);
+    let rounds = env_u32("GSE_BENCH_ROUNDS", 5).max(1);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let molecules = root.join("../crates/gse-core/tests/molecules");
     let out = root.join("../target/povray-speed");
@@ -90,10 +90,11 @@ fn main() {
             t_pov = t_pov.min(cpu_seconds().1 - before);
         }
         t_blob = t_blob.min(gse(&blob, size, &out.join("1hvr-gse-blob.png")));
-        t_blinn = t_blinn.min(gse(&blinn, size, &out.join("1hvr-gse-blinn.png")));
         eprintln!("round {round}/{rounds} done");
     }
-    println!("1HVR, 1,560 atoms, {size}x{size}, shadows (CPU s, fastest of {rounds}):");
+    // Once: until Blinn's far tails are bounded per cluster, every enclosure visits every atom.
+    t_blinn = t_blinn.min(gse(&blinn, size, &out.join("1hvr-gse-blinn.png")));
+    println!("1HVR, 1,560 atoms, {size}x{size}, shadows (CPU s, fastest of {rounds}; Blinn once):");
     if pov {
         println!("  POV-Ray blob   {t_pov:.2}");
     }
