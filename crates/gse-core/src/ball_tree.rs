@@ -9,7 +9,7 @@
 //! [`BallTree::new`]).
 //!
 //! Built top down: split at the median along the axis where the centres spread most, down to
-//! [`LEAF`] balls. The topology depends only on the balls' centres, and [`BallTree::refit`]
+//! `LEAF` (4) balls. The topology depends only on the balls' centres, and [`BallTree::refit`]
 //! recomputes the node balls bottom up for moved or resized balls, so an editor that drags an
 //! atom need not rebuild.
 

@@ -4,7 +4,7 @@
 //!
 //! A GSE model is edited point by point; an atom object (Blinn, soft, blob — a molecule or a
 //! list of atoms) by its family's global parameters: threshold, every atom's blobbiness or
-//! strength and, for a molecule, its colouring. Edits go through [`Editor::edit_object`], which
+//! strength and, for a molecule, its colouring. Edits go through `Editor::edit_object`, which
 //! takes any change of one object, so per-atom edits can join it later.
 
 use crate::history::History;
