@@ -233,29 +233,19 @@ impl World {
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });
-            if o.root.local_chords(ray, limit, &mut scratch.chords) {
-                if let Some(root) = trace_pieces(&o.root, i, solver, ray, query, c, scratch) {
-                    let hit = Hit {
-                        t: root.t,
-                        object: i,
-                        certified: root.certified,
-                    };
-                    if query == Query::Any {
-                        return Some(hit);
-                    }
-                    if best.is_none_or(|h| root.t < h.t) {
-                        best = Some(hit);
-                    }
+            // A compact-support object piece by piece with the atoms that meet each; any
+            // other within its region with its whole root function.
+            let found = if o.root.local_chords(ray, limit, &mut scratch.chords) {
+                trace_pieces(&o.root, i, solver, ray, query, c, scratch)
+            } else {
+                o.region.clip_into(ray, limit, &mut scratch.segments);
+                if scratch.segments.is_empty() {
+                    None
+                } else {
+                    solver.find(&o.root, ray, &scratch.segments, query, c)
                 }
-                continue;
-            }
-            let segments = &mut scratch.segments;
-            o.region.clip_into(ray, limit, segments);
-            let root = &o.root;
-            if segments.is_empty() {
-                continue;
-            }
-            if let Some(root) = solver.find(root, ray, segments, query, c) {
+            };
+            if let Some(root) = found {
                 let hit = Hit {
                     t: root.t,
                     object: i,
