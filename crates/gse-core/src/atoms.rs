@@ -107,15 +107,18 @@ pub fn blob_enclosure<A: Atom>(threshold: f64, atoms: &[A], ray: &Ray, t: Interv
 
 /// The union of the atoms' balls of [`Atom::reach`]: a blob field's bounds.
 pub fn atom_balls<A: Atom>(atoms: &[A]) -> Bounds {
-    Bounds::new(
-        atoms
-            .iter()
-            .map(|a| Ball {
-                centre: a.centre(),
-                radius: a.reach(),
-            })
-            .collect(),
-    )
+    Bounds::new(reach_balls(atoms))
+}
+
+/// Each atom's ball of [`Atom::reach`], in atom order: ball i is atom i's.
+pub fn reach_balls<A: Atom>(atoms: &[A]) -> Vec<Ball> {
+    atoms
+        .iter()
+        .map(|a| Ball {
+            centre: a.centre(),
+            radius: a.reach(),
+        })
+        .collect()
 }
 
 /// The smallest atom radius: a blob field's feature size.

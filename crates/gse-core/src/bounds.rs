@@ -173,11 +173,6 @@ impl Bounds {
         self.tree.for_each_chord(ray, range, f);
     }
 
-    /// The hierarchy over [`Bounds::balls`].
-    pub fn tree(&self) -> &BallTree {
-        &self.tree
-    }
-
     /// The part of `range` inside the one ball `b`, into `out` (cleared first).
     pub fn clip_ball_into(b: &Ball, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
         out.clear();

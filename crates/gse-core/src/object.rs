@@ -1,7 +1,7 @@
 //! `AnyField`: one of the four kinds of field, dispatched without a virtual call so that the
 //! solver's inner loop stays monomorphic.
 
-use crate::atoms::Atom;
+use crate::atoms::{Atom, reach_balls};
 use crate::blinn::BlinnBlobs;
 use crate::bounds::Bounds;
 use crate::compact::{PovBlob, SoftObjects};
@@ -101,20 +101,11 @@ impl AnyField {
     /// Each atom's ball of reach (where its term matters: R for the compact families, the
     /// cut-off for Blinn), in atom order; `None` for a GSE model.
     pub fn atom_reach_balls(&self) -> Option<Vec<crate::Ball>> {
-        fn balls<A: Atom>(atoms: &[A]) -> Vec<crate::Ball> {
-            atoms
-                .iter()
-                .map(|a| crate::Ball {
-                    centre: a.centre(),
-                    radius: a.reach(),
-                })
-                .collect()
-        }
         match self {
             AnyField::Gse(_) => None,
-            AnyField::Blinn(m) => Some(balls(m.atoms())),
-            AnyField::Soft(m) => Some(balls(m.atoms())),
-            AnyField::Blob(m) => Some(balls(m.atoms())),
+            AnyField::Blinn(m) => Some(reach_balls(m.atoms())),
+            AnyField::Soft(m) => Some(reach_balls(m.atoms())),
+            AnyField::Blob(m) => Some(reach_balls(m.atoms())),
         }
     }
 

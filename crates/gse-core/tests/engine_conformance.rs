@@ -21,6 +21,7 @@
 //!    field's reference on every segment it keeps, and the field is T off them.
 
 use glam::DVec3;
+use gse_core::bounds::merge_sorted;
 use gse_core::rng::SplitMix64;
 use gse_core::{
     AnyField, BlinnAtom, BlinnBlobs, BlobAtom, BumpFn, Field, FrustumSlab, GravityPoint, GseModel,
@@ -390,7 +391,7 @@ fn sparse_kinds() -> Vec<Kind> {
     ]
 }
 
-/// The compact families' per-ray restriction (`RootFn::local_segments`, `restrict_into`): over
+/// The compact families' per-ray restriction (`RootFn::local_chords`, `restrict_into`): over
 /// every segment it keeps, the root function of only the atoms the ray meets holds the whole
 /// field's reference — segment, point and end values — and outside them the whole field is
 /// its threshold (no atom reaches there). Fails if an atom that reaches a segment is left out
@@ -399,15 +400,14 @@ fn sparse_kinds() -> Vec<Kind> {
 fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
     let mut tally = Tally::default();
     let (mut kept, mut total) = (0usize, 0usize);
-    let (mut segments_out, mut active) = (Vec::new(), Vec::new());
+    let (mut chords, mut segments_out, mut active) = (Vec::new(), Vec::new(), Vec::new());
     for kind in kinds().into_iter().chain(sparse_kinds()) {
         let root = RootFn::of(&kind.field);
         let range = Interval::new(0.0, f64::INFINITY).unwrap();
-        if !root.local_segments(
+        if !root.local_chords(
             &rays(&mut SplitMix64::new(1), 1, 3.0)[0],
             range,
-            &mut segments_out,
-            &mut active,
+            &mut chords,
         ) {
             continue;
         }
@@ -417,7 +417,14 @@ fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
         for distance in [5.0, 1e6] {
             for ray in rays(&mut rng, 80, distance) {
                 let range = Interval::new(0.0, distance + 6.0).unwrap();
-                assert!(root.local_segments(&ray, range, &mut segments_out, &mut active));
+                assert!(root.local_chords(&ray, range, &mut chords));
+                // The atoms the ray meets, and the union of their chords: what is searched.
+                active.clear();
+                active.extend(chords.iter().map(|&(i, _)| i));
+                active.sort_unstable();
+                segments_out.clear();
+                segments_out.extend(chords.iter().map(|&(_, t)| t));
+                merge_sorted(&mut segments_out);
                 kept += active.len();
                 total += kind.field.len();
                 root.restrict_into(&active, &mut local);

@@ -214,7 +214,7 @@ impl World {
     /// The nearest hit along `ray` with t in `range` (First), or any hit (Any).
     ///
     /// An object whose terms vanish outside their atoms' balls is searched with only the
-    /// atoms the ray passes through ([`RootFn::local_segments`]): the same function on the
+    /// atoms the ray passes through ([`RootFn::local_chords`]): the same function on the
     /// segments searched, in k terms instead of n.
     pub fn trace(
         &self,

@@ -56,7 +56,6 @@ pub use sum::{Term, TermSum};
 
 use crate::BlinnBlobs;
 use crate::ball_tree::BallTree;
-use crate::bounds::{Ball, merge_sorted};
 use crate::compact::{CompactBlobs, Falloff};
 use crate::field::{Enclosure, Field};
 use crate::model::{BumpFn, GseModel, ShapeFamily};
@@ -72,7 +71,7 @@ pub struct RootFn {
     feature_size: f64,
     centres: Vec<DVec3>,
     /// For a family whose terms are exactly 0 outside their atoms' balls (Wyvill's, POV-Ray's):
-    /// the hierarchy of those balls, term i's ball i. See [`RootFn::local_segments`].
+    /// the hierarchy of those balls, term i's ball i. See [`RootFn::local_chords`].
     local: Option<BallTree>,
 }
 
@@ -158,44 +157,18 @@ impl RootFn {
         }
     }
 
-    /// Where a ray can meet the surface, and which terms can matter there — for a family whose
-    /// terms are exactly 0 outside their atoms' balls. Writes the parts of `range` along `ray`
-    /// inside some atom's ball into `segments` (sorted, disjoint) and the atoms whose balls
-    /// meet `range` into `active` (ascending), and returns `true`; returns `false`, writing
-    /// nothing, for any other root function.
+    /// Which atoms can matter along a ray, and where — for a family whose terms are exactly 0
+    /// outside their atoms' balls: each atom whose ball meets `range`, with its chord cut to
+    /// `range`, into `chords` sorted by where the chords start; `false` (nothing written) for
+    /// any other root function.
     ///
-    /// Sound because every term left out is 0 on all of `segments`: the hierarchy reports
-    /// every ball whose exact chord meets `range` ([`BallTree::for_each_chord`]), so an atom
-    /// not reported is farther than its radius from every point of the ray in `range`, where
-    /// K(r²/R²) = 0 exactly. [`RootFn::restrict_into`] then sums the active terms only: the same
-    /// function on the segments, in k terms instead of n.
-    pub fn local_segments(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        segments: &mut Vec<Interval>,
-        active: &mut Vec<u32>,
-    ) -> bool {
-        let Some(tree) = &self.local else {
-            return false;
-        };
-        segments.clear();
-        active.clear();
-        tree.for_each_chord(ray, range, |i, chord| {
-            segments.push(chord);
-            active.push(i);
-        });
-        merge_sorted(segments);
-        active.sort_unstable();
-        true
-    }
-
-    /// [`RootFn::local_segments`] atom by atom: each atom whose ball meets `range`, with its
-    /// chord cut to `range`, into `chords` sorted by where the chords start; `false` (nothing
-    /// written) where the terms do not vanish outside balls. On any part P of `range`, the
-    /// atoms whose chords meet P are the only ones that can matter there: a search of P may
-    /// [restrict](RootFn::restrict_into) to them, which is how the renderer takes a ray
-    /// through a large molecule a few atoms at a time, front to back.
+    /// Sound because the hierarchy reports every ball whose exact chord meets `range`
+    /// ([`BallTree::for_each_chord`]): an atom not reported is farther than its radius from
+    /// every point of the ray in `range`, where K(r²/R²) = 0 exactly. So on any part P of
+    /// `range` only the atoms whose chords meet P can matter, and a search of P may
+    /// [restrict](RootFn::restrict_into) to them — the same function on P, in k terms instead
+    /// of n. The renderer takes a ray through a large molecule that way, a few atoms at a time,
+    /// front to back.
     pub fn local_chords(
         &self,
         ray: &Ray,
@@ -212,7 +185,7 @@ impl RootFn {
     }
 
     /// This root function with only the terms `active` (ascending indices, as
-    /// [`RootFn::local_segments`] gives them), into `out`, whose memory is reused when it holds
+    /// the atoms of [`RootFn::local_chords`]), into `out`, whose memory is reused when it holds
     /// the same family. A root function without per-atom terms is copied whole.
     pub fn restrict_into(&self, active: &[u32], out: &mut RootFn) {
         match (&self.kind, &mut out.kind) {
@@ -422,14 +395,8 @@ fn compact_terms<K: Falloff, S: TermShape<Param = ()>>(
     TermSum::new(shape, m.threshold(), terms)
 }
 
-/// The hierarchy of a compact family's atom balls (centre, R): outside ball i, term i is 0.
+/// The hierarchy of a compact family's atom balls: a compact atom's reach is its radius R, and
+/// outside ball i term i is 0.
 fn support_balls<K: Falloff>(atoms: &[crate::compact::CompactAtom<K>]) -> BallTree {
-    let balls: Vec<Ball> = atoms
-        .iter()
-        .map(|a| Ball {
-            centre: a.centre_pos(),
-            radius: a.radius(),
-        })
-        .collect();
-    BallTree::new(&balls)
+    BallTree::new(&crate::atoms::reach_balls(atoms))
 }
