@@ -9,6 +9,7 @@
 //!
 //!     cargo bench -p gse-tests --bench povray_speed            # 512², 5 rounds
 //!     GSE_BENCH_SIZE=256 GSE_BENCH_ROUNDS=5 cargo bench -p gse-tests --bench povray_speed
+//!     GSE_BENCH_BLINN=0 cargo bench -p gse-tests --bench povray_speed   # without Blinn
 //!
 //! The images are written to `target/povray-speed/` to be looked at.
 
@@ -93,13 +94,17 @@ fn main() {
         eprintln!("round {round}/{rounds} done");
     }
     // Once: until Blinn's far tails are bounded per cluster, every enclosure visits every atom.
-    t_blinn = t_blinn.min(gse(&blinn, size, &out.join("1hvr-gse-blinn.png")));
+    if env_u32("GSE_BENCH_BLINN", 1) != 0 {
+        t_blinn = t_blinn.min(gse(&blinn, size, &out.join("1hvr-gse-blinn.png")));
+    }
     println!("1HVR, 1,560 atoms, {size}x{size}, shadows (CPU s, fastest of {rounds}; Blinn once):");
     if pov {
         println!("  POV-Ray blob   {t_pov:.2}");
     }
     println!("  GSE blob       {t_blob:.2}");
-    println!("  GSE Blinn      {t_blinn:.2}");
+    if t_blinn.is_finite() {
+        println!("  GSE Blinn      {t_blinn:.2}");
+    }
     if pov {
         println!("  GSE blob / POV-Ray blob = {:.2}", t_blob / t_pov);
     }

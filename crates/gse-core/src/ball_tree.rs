@@ -13,6 +13,7 @@
 //! recomputes the node balls bottom up for moved or resized balls, so an editor that drags an
 //! atom need not rebuild.
 
+use crate::beam::Cone;
 use crate::bounds::{Ball, MARGIN};
 use crate::ray::Ray;
 use glam::DVec3;
@@ -160,12 +161,7 @@ impl BallTree {
         if self.nodes.is_empty() || range.is_empty() {
             return;
         }
-        let meets = |b: &Ball| {
-            b.clip(ray).and_then(|(t0, t1)| {
-                let chord = Interval::new(t0, t1).ok()?.intersection(range);
-                (!chord.is_empty()).then_some(chord)
-            })
-        };
+        let meets = |b: &Ball| chord_in(b, ray, range);
         let Some(coarse) = NodeTest::new(ray, range) else {
             return;
         };
@@ -188,6 +184,52 @@ impl BallTree {
                 stack[top] = node.first;
                 stack[top + 1] = node.first + 1;
                 top += 2;
+            }
+        }
+    }
+
+    /// The balls some ray of `cone` may pass through, into `out` (replacing what it held): a
+    /// superset of the balls any ray the cone [holds](Cone::holds) meets, for
+    /// [`BallTree::for_each_chord_among`] to test each of those rays against.
+    pub fn gather_in_cone(&self, cone: &Cone, out: &mut Among) {
+        out.positions.clear();
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = [0u32; STACK];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = self.nodes[stack[top] as usize];
+            if !cone.may_meet(&node.ball) {
+                continue;
+            }
+            if node.count > 0 {
+                let r = node.first..node.first + node.count;
+                out.positions
+                    .extend(r.filter(|&p| cone.may_meet(&self.balls[p as usize])));
+            } else {
+                stack[top] = node.first;
+                stack[top + 1] = node.first + 1;
+                top += 2;
+            }
+        }
+    }
+
+    /// [`BallTree::for_each_chord`] for a ray among the balls `among` holds, which must hold
+    /// every ball the ray meets in `range` (as [`BallTree::gather_in_cone`] does for the rays
+    /// its cone holds): the same balls with the same chords, from one test per ball of the
+    /// few gathered instead of a walk of the whole tree.
+    pub fn for_each_chord_among(
+        &self,
+        among: &Among,
+        ray: &Ray,
+        range: Interval,
+        mut f: impl FnMut(u32, Interval),
+    ) {
+        for &p in &among.positions {
+            if let Some(chord) = chord_in(&self.balls[p as usize], ray, range) {
+                f(self.index[p as usize], chord);
             }
         }
     }
@@ -220,6 +262,34 @@ impl BallTree {
                 top += 2;
             }
         }
+    }
+}
+
+/// The chord of `ball` along `ray` cut to `range`, if it meets it: the leaves' test.
+fn chord_in(ball: &Ball, ray: &Ray, range: Interval) -> Option<Interval> {
+    ball.clip(ray).and_then(|(t0, t1)| {
+        let chord = Interval::new(t0, t1).ok()?.intersection(range);
+        (!chord.is_empty()).then_some(chord)
+    })
+}
+
+/// Some of a tree's balls, gathered for a bundle of rays ([`BallTree::gather_in_cone`]); its
+/// memory is reused from one gathering to the next.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Among {
+    /// Positions in the tree's leaf order.
+    positions: Vec<u32>,
+}
+
+impl Among {
+    /// How many balls.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
     }
 }
 
@@ -361,6 +431,55 @@ mod tests {
                 assert_eq!(got, brute(&balls, &ray, range), "n = {n}");
             }
         }
+    }
+
+    /// A tile's worth of rays from one eye: the balls gathered for their cone give each ray
+    /// exactly the chords brute force does, and far fewer balls than there are.
+    #[test]
+    fn the_balls_gathered_for_a_cone_give_its_rays_every_chord() {
+        let mut rng = SplitMix64::new(11);
+        let mut among = Among::default();
+        let (mut gathered, mut total) = (0, 0);
+        for n in [0, 1, 5, 200, 1000] {
+            let balls = random_balls(n, n as u64 + 3);
+            let tree = BallTree::new(&balls);
+            for _ in 0..50 {
+                let eye = DVec3::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0), 40.0);
+                let target = DVec3::new(rng.range(-9.0, 9.0), rng.range(-9.0, 9.0), 0.0);
+                let forward = (target - eye).normalize();
+                let (right, up) = forward.any_orthonormal_pair();
+                let half = rng.range(1e-4, 0.05);
+                let dir = |u: f64, v: f64| (forward + (right * u + up * v) * half).normalize();
+                let corners = [
+                    dir(-1.0, -1.0),
+                    dir(1.0, -1.0),
+                    dir(-1.0, 1.0),
+                    dir(1.0, 1.0),
+                ];
+                let cone = Cone::around(eye, forward, &corners).unwrap();
+                tree.gather_in_cone(&cone, &mut among);
+                gathered += among.len();
+                total += n;
+                for _ in 0..20 {
+                    // Corners and edges too: where a ray is most likely to fall outside.
+                    let pick = |rng: &mut SplitMix64| match rng.next_u64() % 3 {
+                        0 => -1.0,
+                        1 => 1.0,
+                        _ => rng.range(-1.0, 1.0),
+                    };
+                    let ray = Ray::new(eye, dir(pick(&mut rng), pick(&mut rng)));
+                    if !cone.holds(&ray) {
+                        continue;
+                    }
+                    let range = Interval::new(0.0, f64::INFINITY).unwrap();
+                    let mut got = Vec::new();
+                    tree.for_each_chord_among(&among, &ray, range, |i, c| got.push((i, c)));
+                    got.sort_by_key(|&(i, _)| i);
+                    assert_eq!(got, brute(&balls, &ray, range), "n = {n}");
+                }
+            }
+        }
+        assert!(gathered * 4 < total, "{gathered} of {total} gathered");
     }
 
     #[test]

@@ -29,6 +29,7 @@
 
 mod atoms;
 pub mod ball_tree;
+pub mod beam;
 mod blinn;
 pub mod bounds;
 mod compact;

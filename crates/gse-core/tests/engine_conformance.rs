@@ -407,6 +407,7 @@ fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
         if !root.local_chords(
             &rays(&mut SplitMix64::new(1), 1, 3.0)[0],
             range,
+            None,
             &mut chords,
         ) {
             continue;
@@ -417,7 +418,7 @@ fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
         for distance in [5.0, 1e6] {
             for ray in rays(&mut rng, 80, distance) {
                 let range = Interval::new(0.0, distance + 6.0).unwrap();
-                assert!(root.local_chords(&ray, range, &mut chords));
+                assert!(root.local_chords(&ray, range, None, &mut chords));
                 // The atoms the ray meets, and the union of their chords: what is searched.
                 active.clear();
                 active.extend(chords.iter().map(|&(i, _)| i));

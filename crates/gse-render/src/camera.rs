@@ -3,6 +3,7 @@
 
 use glam::DVec3;
 use gse_core::Ray;
+use gse_core::beam::Cone;
 use gse_core::scene::Camera as CameraSpec;
 
 /// A pinhole camera fixed to an image size.
@@ -66,6 +67,17 @@ impl Camera {
         let v = (1.0 - 2.0 * y / f64::from(self.height)) * self.half_height;
         let dir = (self.forward + self.right * u + self.up * v).normalize();
         Ray::new(self.eye, dir)
+    }
+
+    /// The cone that holds every primary ray through the image rectangle from (`x0`, `y0`) to
+    /// (`x1`, `y1`) (pixels): around the ray through its centre, as wide as the rays through
+    /// its corners — which holds the rays between them, as the image plane cuts the set of
+    /// directions within an angle of the axis in a convex set. `None` where a cone would be
+    /// too wide to cull.
+    pub fn cone(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> Option<Cone> {
+        let axis = self.ray(0.5 * (x0 + x1), 0.5 * (y0 + y1)).dir;
+        let corners = [(x0, y0), (x1, y0), (x0, y1), (x1, y1)].map(|(x, y)| self.ray(x, y).dir);
+        Cone::around(self.eye, axis, &corners)
     }
 
     /// The ray through the centre of pixel (`i`, `j`).

@@ -217,6 +217,11 @@ impl Renderer {
         let step = step.max(1);
         let mut c = Counters::default();
         let mut scratch = Scratch::default();
+        let (x0, y0) = (f64::from(tile.x), f64::from(tile.y));
+        let cone = self
+            .camera
+            .cone(x0, y0, x0 + f64::from(tile.w), y0 + f64::from(tile.h));
+        self.world.focus(cone, &mut scratch);
         let mut pixels = vec![Pixel::background(self.background); (tile.w * tile.h) as usize];
         for by in (0..tile.h).step_by(step as usize) {
             if cancel.load(Ordering::Relaxed) {

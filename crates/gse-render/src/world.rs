@@ -4,7 +4,8 @@
 use crate::counters::Counters;
 use crate::solver::{Query, Solver, SolverKind};
 use glam::DVec3;
-use gse_core::ball_tree::BallTree;
+use gse_core::ball_tree::{Among, BallTree};
+use gse_core::beam::Cone;
 use gse_core::bounds::merge_sorted;
 use gse_core::scene::{Material, Scene};
 use gse_core::{AnyField, Ball, Bounds, Field, Ray, RootFn};
@@ -134,6 +135,10 @@ pub struct Scratch {
     active: Vec<u32>,
     /// Per object, the root function of its active atoms (kept for its memory).
     local: Vec<Option<RootFn>>,
+    /// The cone of the rays being traced (a tile's primary rays), if set by [`World::focus`].
+    focus: Option<Cone>,
+    /// Per object, its atoms that rays of `focus` may meet.
+    among: Vec<Among>,
 }
 
 /// All objects, and the extent that holds them.
@@ -211,6 +216,23 @@ impl World {
         self.extent.radius
     }
 
+    /// Makes the traces that use `scratch` look only at the atoms that rays of `cone` may
+    /// meet, for the rays it holds (a tile's primary rays); any other ray is traced as
+    /// before. `None` forgets the cone. One walk of each hierarchy for the whole bundle
+    /// instead of one per ray.
+    pub fn focus(&self, cone: Option<Cone>, scratch: &mut Scratch) {
+        scratch.focus = cone;
+        let Some(cone) = cone else {
+            return;
+        };
+        scratch
+            .among
+            .resize_with(self.objects.len(), Among::default);
+        for (o, among) in self.objects.iter().zip(&mut scratch.among) {
+            o.root.gather_in_cone(&cone, among);
+        }
+    }
+
     /// The nearest hit along `ray` with t in `range` (First), or any hit (Any).
     ///
     /// An object whose terms vanish outside their atoms' balls is searched with only the
@@ -229,13 +251,15 @@ impl World {
         if scratch.local.len() < self.objects.len() {
             scratch.local.resize_with(self.objects.len(), || None);
         }
+        let focused = scratch.focus.is_some_and(|cone| cone.holds(ray));
         for (i, o) in self.objects.iter().enumerate() {
+            let among = focused.then(|| &scratch.among[i]);
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });
             // A compact-support object piece by piece with the atoms that meet each; any
             // other within its region with its whole root function.
-            let found = if o.root.local_chords(ray, limit, &mut scratch.chords) {
+            let found = if o.root.local_chords(ray, limit, among, &mut scratch.chords) {
                 trace_pieces(&o.root, i, solver, ray, query, c, scratch)
             } else {
                 o.region.clip_into(ray, limit, &mut scratch.segments);
@@ -299,6 +323,7 @@ fn trace_pieces(
         chords,
         active,
         local,
+        ..
     } = scratch;
     let end = chords
         .iter()

@@ -1,0 +1,166 @@
+//! A bundle of rays from one point — the primary rays of an image tile — enclosed by a cone, and
+//! the test of which balls the bundle may meet. The renderer culls a tile's atoms with it once
+//! (see [`crate::ball_tree::BallTree::gather_in_cone`]), so that each of the tile's rays looks
+//! at the few atoms in its tile instead of walking the whole hierarchy.
+//!
+//! Soundness rests on two tests that share one angle: [`Cone::holds`] accepts a ray only if it
+//! starts at the apex and its direction makes an angle of at most θ with the axis, and
+//! [`Cone::may_meet`] keeps every ball that such a ray can pass through. Both measure angles
+//! with `atan2(|a × d|, a · d)`, which is well conditioned at every angle (unlike `acos` near 0).
+//!
+//! **Error bound.** For a ray held by the cone, the exact angle between its direction and the
+//! axis is at most θ + ε, and a ball (c, r) it meets has its centre within angle φ ≤ θ + ε + α of
+//! the axis as seen from the apex, where sin α = r / |c − apex| (the ball's angular radius). The
+//! computed angles — a cross and a dot product, a square root and `atan2`, `asin` — are each
+//! within a few ulps of π plus the relative rounding of their inputs, ε ≤ 2⁻⁴⁰ rad for any
+//! inputs, so **the test's margin**, 10⁻⁹ rad plus 10⁻⁹ of the angles compared, is over 1,000
+//! times the rounding it covers. The radius is enlarged by 10⁻⁶ (more than
+//! [`crate::bounds::Ball::clip`]'s own enlargement), so every ball whose clip reports a chord for a
+//! held ray is kept. A ball that holds the apex, or nearly, is always kept. The test
+//! `every_ball_a_held_ray_meets_is_kept_by_the_cone` holds this against [`Ball::clip`] for rays
+//! at the cone's rim and balls that graze them.
+
+use crate::bounds::Ball;
+use crate::ray::Ray;
+use glam::DVec3;
+
+/// Relative enlargement of a ball's radius in [`Cone::may_meet`].
+const RADIUS_SLACK: f64 = 1e-6;
+
+/// Absolute and relative margin on the angles [`Cone::may_meet`] compares.
+const ANGLE_MARGIN: f64 = 1e-9;
+
+/// The rays from `apex` whose directions lie within `half_angle` of `axis`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cone {
+    apex: DVec3,
+    axis: DVec3,
+    half_angle: f64,
+}
+
+/// The angle between `a` and `b`, in [0, π], well conditioned everywhere.
+fn angle(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+impl Cone {
+    /// The narrowest cone around `axis` from `apex` that holds every direction in `dirs`,
+    /// and every direction in their convex cone when they are the corners of a planar
+    /// polygon (the set of directions within an angle of the axis meets any plane in a convex
+    /// set). `None` for a zero or non-finite axis, or a half-angle of π/2 or more, where a
+    /// cone no longer culls anything worth the test.
+    pub fn around(apex: DVec3, axis: DVec3, dirs: &[DVec3]) -> Option<Cone> {
+        let axis = axis.try_normalize()?;
+        let half_angle = dirs.iter().map(|&d| angle(axis, d)).fold(0.0, f64::max);
+        (apex.is_finite() && half_angle < std::f64::consts::FRAC_PI_2).then_some(Cone {
+            apex,
+            axis,
+            half_angle,
+        })
+    }
+
+    /// Whether `ray` is one of the cone's rays: it starts at the apex, and its direction is
+    /// within the half-angle of the axis.
+    pub fn holds(&self, ray: &Ray) -> bool {
+        ray.origin == self.apex
+            && ray.dir != DVec3::ZERO
+            && angle(self.axis, ray.dir) <= self.half_angle
+    }
+
+    /// Whether some ray the cone holds may pass through `ball`: never false where one does
+    /// (see the module docs for the margins).
+    pub fn may_meet(&self, ball: &Ball) -> bool {
+        let p = ball.centre - self.apex;
+        let r = ball.radius * (1.0 + RADIUS_SLACK);
+        let distance = p.length();
+        if distance <= r * (1.0 + RADIUS_SLACK) || !distance.is_finite() {
+            return true;
+        }
+        let spread = (r / distance).min(1.0).asin();
+        let phi = angle(self.axis, p);
+        let reach = self.half_angle + spread;
+        phi <= reach + ANGLE_MARGIN * (1.0 + reach + phi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// A unit vector at angle `theta` from `axis`, turned by `turn` around it.
+    fn at_angle(axis: DVec3, theta: f64, turn: f64) -> DVec3 {
+        let (u, v) = axis.any_orthonormal_pair();
+        (axis * theta.cos() + (u * turn.cos() + v * turn.sin()) * theta.sin()).normalize()
+    }
+
+    #[test]
+    fn the_cone_holds_its_corners_and_their_span_and_nothing_wider() {
+        let axis = DVec3::new(0.2, -0.3, 1.0).normalize();
+        let corners: Vec<DVec3> = (0..4)
+            .map(|k| at_angle(axis, 0.01, f64::from(k) * std::f64::consts::FRAC_PI_2))
+            .collect();
+        let cone = Cone::around(DVec3::ONE, axis, &corners).unwrap();
+        for &d in &corners {
+            assert!(cone.holds(&Ray::new(DVec3::ONE, d)));
+        }
+        let mid = (corners[0] + corners[1]).normalize();
+        assert!(cone.holds(&Ray::new(DVec3::ONE, mid)));
+        assert!(!cone.holds(&Ray::new(DVec3::ONE, at_angle(axis, 0.0101, 0.3))));
+        assert!(!cone.holds(&Ray::new(DVec3::ZERO, axis)), "another apex");
+        assert!(
+            Cone::around(DVec3::ZERO, axis, &[-axis]).is_none(),
+            "too wide"
+        );
+    }
+
+    /// Rays at the rim of cones of many widths and distances, and balls that the rays only
+    /// graze: whenever [`Ball::clip`] reports a chord, the cone keeps the ball. With the margin
+    /// dropped (compare the computed angles without it) the test fails.
+    #[test]
+    fn every_ball_a_held_ray_meets_is_kept_by_the_cone() {
+        let mut rng = SplitMix64::new(7);
+        let (mut held, mut grazing, mut outside) = (0, 0, 0);
+        for case in 0..20_000 {
+            let scale = 10f64.powi(case % 13 - 4);
+            let apex = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 3.0) * scale;
+            let axis = at_angle(DVec3::Z, rng.range(0.0, 3.0), rng.range(0.0, 6.3));
+            let half = 10f64.powf(rng.range(-7.0, 0.0));
+            let corners: Vec<DVec3> = (0..4)
+                .map(|k| at_angle(axis, half, f64::from(k) * std::f64::consts::FRAC_PI_2))
+                .collect();
+            let Some(cone) = Cone::around(apex, axis, &corners) else {
+                continue;
+            };
+            // A ray on the rim, at the largest angle the cone holds.
+            let dir = at_angle(axis, cone.half_angle * (1.0 - 1e-15), rng.range(0.0, 6.3));
+            let ray = Ray::new(apex, dir);
+            if !cone.holds(&ray) {
+                continue;
+            }
+            held += 1;
+            // A ball whose surface just touches the ray at distance s, centred outward: a
+            // hair beyond the clip's own enlargement of the radius, or (for balls too small
+            // for it) beyond the ray by less than the clip's rounding slack.
+            let s = scale * 10f64.powf(rng.range(-3.0, 3.0));
+            let radius = s * 10f64.powf(rng.range(-16.0, -1.0));
+            let outward = -(dir.cross(axis).cross(dir)).normalize_or_zero();
+            let gap = radius * 1e-7 * rng.range(0.0, 1.0) + s * 1e-14 * rng.range(0.0, 1.0);
+            let centre = ray.at(s) + outward * (radius + gap);
+            let ball = Ball { centre, radius };
+            if ball.clip(&ray).is_some() {
+                grazing += 1;
+                assert!(cone.may_meet(&ball), "case {case}: {ball:?} met by {ray:?}");
+            }
+            // Balls well clear of the cone are culled.
+            let far = Ball {
+                centre: apex + at_angle(axis, (3.0 * half).min(1.5), 1.0) * s,
+                radius: s * half * 0.5,
+            };
+            outside += usize::from(!cone.may_meet(&far));
+        }
+        assert!(held > 10_000, "{held} rays at the rim");
+        assert!(grazing > held / 4, "{grazing} grazing balls of {held}");
+        assert!(outside > held * 9 / 10, "{outside} culled balls of {held}");
+    }
+}
