@@ -62,14 +62,14 @@ pub fn shade(
     c: &mut Counters,
     scratch: &mut Scratch,
 ) -> [f64; 3] {
-    use gse_core::Field;
     let (x, n) = (s.x, s.normal);
     let object = &world.objects()[s.object];
     let m = &object.material;
     let albedo = object.albedo(x);
     let mut colour = albedo * m.ambient();
     let eye = -s.view.normalize();
-    let origin = x + n * shadow_offset(object.field.feature_size(), s);
+    // The root function's feature size: the field's own is worked out anew from every atom.
+    let origin = x + n * shadow_offset(object.root.feature_size(), s);
     for light in lights {
         let (to_light, distance) = match light.kind() {
             LightKind::Point(p) => {
