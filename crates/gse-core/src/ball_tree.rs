@@ -22,6 +22,12 @@ use gse_interval::Interval;
 /// The most balls in a leaf.
 const LEAF: usize = 4;
 
+/// The most balls a [gathered](BallTree::gather_in_cone) tree keeps in one leaf: testing each
+/// of a few hundred balls costs fewer instructions than walking a tree of them (1HVR, one
+/// thread, 128² / 256² / 512²: one leaf up to 400 balls 415 / 1,407 / 5,294 M; up to 64,
+/// 421 / 1,504 / 5,573 M; leaves of 4 always, 420 / 1,511 / 5,635 M).
+const FLAT: usize = 400;
+
 /// Relative slack on a node's radius: covers the rounding of the distance and sum it is computed
 /// from (a few ulps), so the node ball holds its children's balls exactly.
 const SLACK: f64 = 1e-12;
@@ -50,9 +56,14 @@ struct Node {
 impl BallTree {
     /// The tree over `balls` (any number, none included).
     pub fn new(balls: &[Ball]) -> BallTree {
+        BallTree::with_leaves(balls, LEAF)
+    }
+
+    /// [`BallTree::new`] with up to `leaf` balls in a leaf.
+    fn with_leaves(balls: &[Ball], leaf: usize) -> BallTree {
         let mut index: Vec<u32> = (0..balls.len() as u32).collect();
         let mut tree = BallTree {
-            nodes: Vec::with_capacity(2 * balls.len().div_ceil(LEAF)),
+            nodes: Vec::with_capacity(2 * balls.len().div_ceil(leaf)),
             balls: Vec::new(),
             index: Vec::new(),
         };
@@ -65,7 +76,7 @@ impl BallTree {
                 first: 0,
                 count: 0,
             });
-            tree.split(0, balls, &mut index, 0);
+            tree.split(0, balls, &mut index, 0, leaf);
         }
         tree.balls = index.iter().map(|&i| balls[i as usize]).collect();
         tree.index = index;
@@ -74,8 +85,8 @@ impl BallTree {
     }
 
     /// Makes node `node` the tree over `index[..]` (offset `base` in the whole order).
-    fn split(&mut self, node: usize, balls: &[Ball], index: &mut [u32], base: usize) {
-        if index.len() <= LEAF {
+    fn split(&mut self, node: usize, balls: &[Ball], index: &mut [u32], base: usize, leaf: usize) {
+        if index.len() <= leaf {
             self.nodes[node].first = base as u32;
             self.nodes[node].count = index.len() as u32;
             return;
@@ -108,8 +119,8 @@ impl BallTree {
         self.nodes[node].first = first as u32;
         self.nodes[node].count = 0;
         let (left, right) = index.split_at_mut(mid);
-        self.split(first, balls, left, base);
-        self.split(first + 1, balls, right, base + mid);
+        self.split(first, balls, left, base, leaf);
+        self.split(first + 1, balls, right, base + mid, leaf);
     }
 
     /// Gives the balls new centres and radii (`balls` in the order the tree was built with,
@@ -188,50 +199,38 @@ impl BallTree {
         }
     }
 
-    /// The balls some ray of `cone` may pass through, into `out` (replacing what it held): a
-    /// superset of the balls any ray the cone [holds](Cone::holds) meets, for
-    /// [`BallTree::for_each_chord_among`] to test each of those rays against.
-    pub fn gather_in_cone(&self, cone: &Cone, out: &mut Among) {
-        out.positions.clear();
-        if self.nodes.is_empty() {
-            return;
-        }
-        let mut stack = [0u32; STACK];
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let node = self.nodes[stack[top] as usize];
-            if !cone.may_meet(&node.ball) {
-                continue;
-            }
-            if node.count > 0 {
-                let r = node.first..node.first + node.count;
-                out.positions
-                    .extend(r.filter(|&p| cone.may_meet(&self.balls[p as usize])));
-            } else {
-                stack[top] = node.first;
-                stack[top + 1] = node.first + 1;
-                top += 2;
-            }
-        }
-    }
-
-    /// [`BallTree::for_each_chord`] for a ray among the balls `among` holds, which must hold
-    /// every ball the ray meets in `range` (as [`BallTree::gather_in_cone`] does for the rays
-    /// its cone holds): the same balls with the same chords, from one test per ball of the
-    /// few gathered instead of a walk of the whole tree.
-    pub fn for_each_chord_among(
-        &self,
-        among: &Among,
-        ray: &Ray,
-        range: Interval,
-        mut f: impl FnMut(u32, Interval),
-    ) {
-        for &p in &among.positions {
-            if let Some(chord) = chord_in(&self.balls[p as usize], ray, range) {
-                f(self.index[p as usize], chord);
+    /// The hierarchy of only the balls some ray of `cone` may pass through (a superset of the
+    /// balls any ray the cone [holds](Cone::holds) meets), reporting them by their indices in
+    /// this tree: for such a ray its [`BallTree::for_each_chord`] gives the same balls and
+    /// chords as this tree's, from a walk of the few gathered.
+    pub fn gather_in_cone(&self, cone: &Cone) -> BallTree {
+        let mut picked: Vec<u32> = Vec::new();
+        if !self.nodes.is_empty() {
+            let mut stack = [0u32; STACK];
+            let mut top = 1;
+            while top > 0 {
+                top -= 1;
+                let node = self.nodes[stack[top] as usize];
+                if !cone.may_meet(&node.ball) {
+                    continue;
+                }
+                if node.count > 0 {
+                    let r = node.first..node.first + node.count;
+                    picked.extend(r.filter(|&p| cone.may_meet(&self.balls[p as usize])));
+                } else {
+                    stack[top] = node.first;
+                    stack[top + 1] = node.first + 1;
+                    top += 2;
+                }
             }
         }
+        let balls: Vec<Ball> = picked.iter().map(|&p| self.balls[p as usize]).collect();
+        let leaf = if balls.len() <= FLAT { FLAT } else { LEAF };
+        let mut sub = BallTree::with_leaves(&balls, leaf);
+        for i in &mut sub.index {
+            *i = self.index[picked[*i as usize] as usize];
+        }
+        sub
     }
 
     /// Calls `f(i)` for every ball `i` that holds `x`.
@@ -271,26 +270,6 @@ fn chord_in(ball: &Ball, ray: &Ray, range: Interval) -> Option<Interval> {
         let chord = Interval::new(t0, t1).ok()?.intersection(range);
         (!chord.is_empty()).then_some(chord)
     })
-}
-
-/// Some of a tree's balls, gathered for a bundle of rays ([`BallTree::gather_in_cone`]); its
-/// memory is reused from one gathering to the next.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Among {
-    /// Positions in the tree's leaf order.
-    positions: Vec<u32>,
-}
-
-impl Among {
-    /// How many balls.
-    pub fn len(&self) -> usize {
-        self.positions.len()
-    }
-
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.positions.is_empty()
-    }
 }
 
 /// The test at inner nodes and leaves' parents: whether a ray may pass through a ball within a
@@ -438,7 +417,6 @@ mod tests {
     #[test]
     fn the_balls_gathered_for_a_cone_give_its_rays_every_chord() {
         let mut rng = SplitMix64::new(11);
-        let mut among = Among::default();
         let (mut gathered, mut total) = (0, 0);
         for n in [0, 1, 5, 200, 1000] {
             let balls = random_balls(n, n as u64 + 3);
@@ -457,7 +435,7 @@ mod tests {
                     dir(1.0, 1.0),
                 ];
                 let cone = Cone::around(eye, forward, &corners).unwrap();
-                tree.gather_in_cone(&cone, &mut among);
+                let among = tree.gather_in_cone(&cone);
                 gathered += among.len();
                 total += n;
                 for _ in 0..20 {
@@ -473,7 +451,7 @@ mod tests {
                     }
                     let range = Interval::new(0.0, f64::INFINITY).unwrap();
                     let mut got = Vec::new();
-                    tree.for_each_chord_among(&among, &ray, range, |i, c| got.push((i, c)));
+                    among.for_each_chord(&ray, range, |i, c| got.push((i, c)));
                     got.sort_by_key(|&(i, _)| i);
                     assert_eq!(got, brute(&balls, &ray, range), "n = {n}");
                 }

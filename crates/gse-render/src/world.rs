@@ -4,7 +4,7 @@
 use crate::counters::Counters;
 use crate::solver::{Query, Solver, SolverKind};
 use glam::DVec3;
-use gse_core::ball_tree::{Among, BallTree};
+use gse_core::ball_tree::BallTree;
 use gse_core::beam::Cone;
 use gse_core::bounds::merge_sorted;
 use gse_core::scene::{Material, Scene};
@@ -137,8 +137,8 @@ pub struct Scratch {
     local: Vec<Option<RootFn>>,
     /// The cone of the rays being traced (a tile's primary rays), if set by [`World::focus`].
     focus: Option<Cone>,
-    /// Per object, its atoms that rays of `focus` may meet.
-    among: Vec<Among>,
+    /// Per object, the hierarchy of its atoms that rays of `focus` may meet.
+    among: Vec<Option<BallTree>>,
 }
 
 /// All objects, and the extent that holds them.
@@ -225,12 +225,10 @@ impl World {
         let Some(cone) = cone else {
             return;
         };
+        scratch.among.clear();
         scratch
             .among
-            .resize_with(self.objects.len(), Among::default);
-        for (o, among) in self.objects.iter().zip(&mut scratch.among) {
-            o.root.gather_in_cone(&cone, among);
-        }
+            .extend(self.objects.iter().map(|o| o.root.gather_in_cone(&cone)));
     }
 
     /// The nearest hit along `ray` with t in `range` (First), or any hit (Any).
@@ -253,7 +251,11 @@ impl World {
         }
         let focused = scratch.focus.is_some_and(|cone| cone.holds(ray));
         for (i, o) in self.objects.iter().enumerate() {
-            let among = focused.then(|| &scratch.among[i]);
+            let among = scratch
+                .among
+                .get(i)
+                .filter(|_| focused)
+                .and_then(Option::as_ref);
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });

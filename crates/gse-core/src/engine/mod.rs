@@ -55,7 +55,7 @@ pub(crate) use sum::sum_interval;
 pub use sum::{Term, TermSum};
 
 use crate::BlinnBlobs;
-use crate::ball_tree::{Among, BallTree};
+use crate::ball_tree::BallTree;
 use crate::beam::Cone;
 use crate::compact::{CompactBlobs, Falloff};
 use crate::field::{Enclosure, Field};
@@ -171,36 +171,30 @@ impl RootFn {
     /// of n. The renderer takes a ray through a large molecule that way, a few atoms at a time,
     /// front to back.
     ///
-    /// With `among`, the atoms [gathered](RootFn::gather_in_cone) for a cone that holds `ray`,
-    /// only those are tested: the same chords, found without walking the hierarchy.
+    /// With `among`, the hierarchy of the atoms [gathered](RootFn::gather_in_cone) for a cone
+    /// that holds `ray`, only those are walked: the same chords, from a far smaller tree.
     pub fn local_chords(
         &self,
         ray: &Ray,
         range: Interval,
-        among: Option<&Among>,
+        among: Option<&BallTree>,
         chords: &mut Vec<(u32, Interval)>,
     ) -> bool {
         let Some(tree) = &self.local else {
             return false;
         };
         chords.clear();
-        let push = |i, chord| chords.push((i, chord));
-        match among {
-            Some(among) => tree.for_each_chord_among(among, ray, range, push),
-            None => tree.for_each_chord(ray, range, push),
-        }
+        among
+            .unwrap_or(tree)
+            .for_each_chord(ray, range, |i, chord| chords.push((i, chord)));
         chords.sort_unstable_by(|a, b| a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0)));
         true
     }
 
-    /// For a root function with [`RootFn::local_chords`], the atoms some ray of `cone` may
-    /// pass through, into `out`; `false` (nothing written) for any other.
-    pub fn gather_in_cone(&self, cone: &Cone, out: &mut Among) -> bool {
-        let Some(tree) = &self.local else {
-            return false;
-        };
-        tree.gather_in_cone(cone, out);
-        true
+    /// For a root function with [`RootFn::local_chords`], the hierarchy of the atoms some ray
+    /// of `cone` may pass through ([`BallTree::gather_in_cone`]); `None` for any other.
+    pub fn gather_in_cone(&self, cone: &Cone) -> Option<BallTree> {
+        Some(self.local.as_ref()?.gather_in_cone(cone))
     }
 
     /// This root function with only the terms `active` (ascending indices, as
