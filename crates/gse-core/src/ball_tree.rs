@@ -224,6 +224,10 @@ impl BallTree {
                 }
             }
         }
+        // Front to back along the cone (a leaf keeps this order), so that a ray's chords come
+        // out nearly sorted by where they start.
+        let depth = |p: u32| cone.depth(&self.balls[p as usize]);
+        picked.sort_by(|&a, &b| depth(a).total_cmp(&depth(b)).then(a.cmp(&b)));
         let balls: Vec<Ball> = picked.iter().map(|&p| self.balls[p as usize]).collect();
         let leaf = if balls.len() <= FLAT { FLAT } else { LEAF };
         let mut sub = BallTree::with_leaves(&balls, leaf);

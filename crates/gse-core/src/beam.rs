@@ -1,24 +1,29 @@
-//! A bundle of rays from one point — the primary rays of an image tile — enclosed by a cone, and
-//! the test of which balls the bundle may meet. The renderer culls a tile's atoms with it once
-//! (see [`crate::ball_tree::BallTree::gather_in_cone`]), so that each of the tile's rays looks
-//! at the few atoms in its tile instead of walking the whole hierarchy.
+//! A bundle of rays — the primary rays of an image tile, or its shadow rays towards one light —
+//! enclosed by a cone, and the test of which balls the bundle may meet. The renderer culls a
+//! tile's atoms with it once (see [`crate::ball_tree::BallTree::gather_in_cone`]), so that each
+//! of the tile's rays looks at the few atoms in its tile instead of walking the whole hierarchy.
 //!
-//! Soundness rests on two tests that share one angle: [`Cone::holds`] accepts a ray only if it
-//! starts at the apex and its direction makes an angle of at most θ with the axis, and
-//! [`Cone::may_meet`] keeps every ball that such a ray can pass through. Both measure angles
-//! with `atan2(|a × d|, a · d)`, which is well conditioned at every angle (unlike `acos` near 0).
+//! A cone here is a set of rays: those that start within `spread` of the apex (0 for a pinhole
+//! camera's rays) with directions within the half-angle θ of the axis. Soundness rests on two
+//! tests that share one angle: [`Cone::holds`] accepts a ray only if it is such a ray, and
+//! [`Cone::may_meet`] keeps every ball that such a ray can pass through. A ray from o that
+//! meets a ball (c, r) at o + t·d has its twin from the apex, apex + t·d, within |o − apex| ≤
+//! spread of that point: so the twin meets the ball (c, r + spread), and it is enough to test
+//! that ball against the rays from the apex. Both tests measure angles with
+//! `atan2(|a × d|, a · d)`, which is well conditioned at every angle (unlike `acos` near 0).
 //!
 //! **Error bound.** For a ray held by the cone, the exact angle between its direction and the
-//! axis is at most θ + ε, and a ball (c, r) it meets has its centre within angle φ ≤ θ + ε + α of
-//! the axis as seen from the apex, where sin α = r / |c − apex| (the ball's angular radius). The
-//! computed angles — a cross and a dot product, a square root and `atan2`, `asin` — are each
-//! within a few ulps of π plus the relative rounding of their inputs, ε ≤ 2⁻⁴⁰ rad for any
-//! inputs, so **the test's margin**, 10⁻⁹ rad plus 10⁻⁹ of the angles compared, is over 1,000
-//! times the rounding it covers. The radius is enlarged by 10⁻⁶ (more than
-//! [`crate::bounds::Ball::clip`]'s own enlargement), so every ball whose clip reports a chord for a
-//! held ray is kept. A ball that holds the apex, or nearly, is always kept. The test
-//! `every_ball_a_held_ray_meets_is_kept_by_the_cone` holds this against [`Ball::clip`] for rays
-//! at the cone's rim and balls that graze them.
+//! axis is at most θ + ε, and a ball (c, r + spread) its twin meets has its centre within angle
+//! φ ≤ θ + ε + α of the axis as seen from the apex, where sin α = (r + spread) / |c − apex| (the
+//! ball's angular radius). The computed angles — a cross and a dot product, a square root and
+//! `atan2`, `asin` — are each within a few ulps of π plus the relative rounding of their
+//! inputs, ε ≤ 2⁻⁴⁰ rad for any inputs, so **the test's margin**, 10⁻⁹ rad plus 10⁻⁹ of the
+//! angles compared, is over 1,000 times the rounding it covers. The radius r + spread is
+//! enlarged by 10⁻⁶: more than [`crate::bounds::Ball::clip`]'s own enlargement of r (so every
+//! ball whose clip reports a chord for a held ray is kept), and far more than the rounding of
+//! |o − apex| and of the sum. A ball that holds the apex, or nearly, is always kept. The tests
+//! `every_ball_a_held_ray_meets_is_kept_by_the_cone` and its twin for spread origins hold this
+//! against [`Ball::clip`] for rays at the cone's rim and balls that graze them.
 
 use crate::bounds::Ball;
 use crate::ray::Ray;
@@ -30,10 +35,11 @@ const RADIUS_SLACK: f64 = 1e-6;
 /// Absolute and relative margin on the angles [`Cone::may_meet`] compares.
 const ANGLE_MARGIN: f64 = 1e-9;
 
-/// The rays from `apex` whose directions lie within `half_angle` of `axis`.
+/// The rays that start within `spread` of `apex` with directions within `half_angle` of `axis`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cone {
     apex: DVec3,
+    spread: f64,
     axis: DVec3,
     half_angle: f64,
 }
@@ -54,24 +60,52 @@ impl Cone {
         let half_angle = dirs.iter().map(|&d| angle(axis, d)).fold(0.0, f64::max);
         (apex.is_finite() && half_angle < std::f64::consts::FRAC_PI_2).then_some(Cone {
             apex,
+            spread: 0.0,
             axis,
             half_angle,
         })
     }
 
-    /// Whether `ray` is one of the cone's rays: it starts at the apex, and its direction is
-    /// within the half-angle of the axis.
+    /// The cone of the rays from `origins` along the matching `dirs` (as many): its apex the
+    /// middle of the origins' bounding box, its spread the farthest origin from there, its
+    /// axis their mean direction. `None` as [`Cone::around`], or for no rays.
+    pub fn around_rays(origins: &[DVec3], dirs: &[DVec3]) -> Option<Cone> {
+        let (lo, hi) = origins.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &o| (lo.min(o), hi.max(o)),
+        );
+        let apex = 0.5 * (lo + hi);
+        let spread = origins
+            .iter()
+            .map(|&o| (o - apex).length())
+            .fold(0.0, f64::max);
+        let axis = dirs
+            .iter()
+            .map(|d| d.normalize_or_zero())
+            .fold(DVec3::ZERO, |a, d| a + d);
+        let cone = Cone::around(apex, axis, dirs)?;
+        spread.is_finite().then_some(Cone { spread, ..cone })
+    }
+
+    /// Whether `ray` is one of the cone's rays: it starts within the spread of the apex (at the
+    /// apex for a cone without spread), and its direction is within the half-angle of the axis.
     pub fn holds(&self, ray: &Ray) -> bool {
-        ray.origin == self.apex
+        (ray.origin - self.apex).length() <= self.spread
             && ray.dir != DVec3::ZERO
             && angle(self.axis, ray.dir) <= self.half_angle
+    }
+
+    /// How far along the axis from the apex `ball` begins: an order front to back for the
+    /// cone's rays (a heuristic; nothing relies on it for soundness).
+    pub fn depth(&self, ball: &Ball) -> f64 {
+        (ball.centre - self.apex).dot(self.axis) - ball.radius
     }
 
     /// Whether some ray the cone holds may pass through `ball`: never false where one does
     /// (see the module docs for the margins).
     pub fn may_meet(&self, ball: &Ball) -> bool {
         let p = ball.centre - self.apex;
-        let r = ball.radius * (1.0 + RADIUS_SLACK);
+        let r = (ball.radius + self.spread) * (1.0 + RADIUS_SLACK);
         let distance = p.length();
         if distance <= r * (1.0 + RADIUS_SLACK) || !distance.is_finite() {
             return true;
@@ -162,5 +196,65 @@ mod tests {
         assert!(held > 10_000, "{held} rays at the rim");
         assert!(grazing > held / 4, "{grazing} grazing balls of {held}");
         assert!(outside > held * 9 / 10, "{outside} culled balls of {held}");
+    }
+
+    /// Rays from origins spread around the apex (shadow rays from a tile's hits), parallel or
+    /// fanning out, each at the rim of the spread and of the angle, and balls that graze them
+    /// on the side away from the apex: whenever [`Ball::clip`] reports a chord, the cone keeps
+    /// the ball. Without the spread added to the radius the test fails.
+    #[test]
+    fn a_cone_with_spread_keeps_every_ball_its_rays_meet() {
+        let mut rng = SplitMix64::new(9);
+        let (mut held, mut grazing) = (0, 0);
+        for case in 0..20_000 {
+            let scale = 10f64.powi(case % 11 - 4);
+            let centre = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 3.0) * scale;
+            let spread = scale * 10f64.powf(rng.range(-6.0, 0.0));
+            let axis = at_angle(DVec3::Z, rng.range(0.0, 3.0), rng.range(0.0, 6.3));
+            let half = if case % 2 == 0 {
+                0.0
+            } else {
+                10f64.powf(rng.range(-7.0, -1.0))
+            };
+            let origins: Vec<DVec3> = [DVec3::X, DVec3::Y, DVec3::Z]
+                .iter()
+                .flat_map(|&e| [centre + e * spread, centre - e * spread])
+                .collect();
+            let dirs: Vec<DVec3> = (0..6)
+                .map(|k| at_angle(axis, half, f64::from(k) * 1.05))
+                .collect();
+            let Some(cone) = Cone::around_rays(&origins, &dirs) else {
+                continue;
+            };
+            let u = at_angle(DVec3::Z, rng.range(0.0, 3.1), rng.range(0.0, 6.3));
+            let origin = cone.apex + u * cone.spread * (1.0 - 1e-12);
+            let dir = at_angle(
+                cone.axis,
+                cone.half_angle * (1.0 - 1e-15),
+                rng.range(0.0, 6.3),
+            );
+            let ray = Ray::new(origin, dir);
+            if !cone.holds(&ray) {
+                continue;
+            }
+            held += 1;
+            let s = scale * 10f64.powf(rng.range(-3.0, 3.0));
+            let radius = s * 10f64.powf(rng.range(-16.0, -1.0));
+            let away = origin - cone.apex;
+            let away = (away - dir * away.dot(dir))
+                .try_normalize()
+                .unwrap_or_else(|| dir.any_orthonormal_vector());
+            let gap = radius * 1e-7 * rng.range(0.0, 1.0) + s * 1e-14 * rng.range(0.0, 1.0);
+            let ball = Ball {
+                centre: ray.at(s) + away * (radius + gap),
+                radius,
+            };
+            if ball.clip(&ray).is_some() {
+                grazing += 1;
+                assert!(cone.may_meet(&ball), "case {case}: {ball:?} met by {ray:?}");
+            }
+        }
+        assert!(held > 5_000, "{held} rays at the rim");
+        assert!(grazing > held / 4, "{grazing} grazing balls of {held}");
     }
 }

@@ -8,9 +8,10 @@
 use crate::camera::Camera;
 use crate::counters::{Counters, RenderStats};
 use crate::framebuffer::{Framebuffer, Pixel};
-use crate::shade::{Surface, shade};
+use crate::shade::{Surface, shade, shadow_ray};
 use crate::solver::{Query, Solver, SolverKind};
-use crate::world::{Scratch, World};
+use crate::world::{Hit, Scratch, World};
+use gse_core::beam::Cone;
 use gse_core::scene::{Light, Scene};
 use gse_interval::Interval;
 use rayon::prelude::*;
@@ -92,6 +93,13 @@ pub struct TileResult {
     pub counters: Counters,
 }
 
+/// A traced primary ray, before it is shaded: its hit and the surface there, and the
+/// enclosures it took.
+struct Primary {
+    hit: Option<(Hit, Surface)>,
+    enclosures: u64,
+}
+
 /// Renders a scene. See the module docs.
 pub struct Renderer {
     world: World,
@@ -171,23 +179,40 @@ impl Renderer {
 
     /// Traces and shades the ray through image position (`x`, `y`) (pixel units).
     pub fn sample(&self, x: f64, y: f64, c: &mut Counters, scratch: &mut Scratch) -> Pixel {
+        let primary = self.primary(x, y, c, scratch);
+        self.finish(&primary, c, scratch)
+    }
+
+    /// Traces the ray through image position (`x`, `y`): where it meets a surface, with the
+    /// normal there.
+    fn primary(&self, x: f64, y: f64, c: &mut Counters, scratch: &mut Scratch) -> Primary {
         let ray = self.camera.ray(x, y);
         c.primary_rays += 1;
         let before = c.enclosures;
         let range = Interval::new(0.0, f64::INFINITY).unwrap_or(Interval::ENTIRE);
-        let Some(hit) =
-            self.world
-                .trace(self.solver.as_ref(), &ray, range, Query::First, c, scratch)
-        else {
+        let hit = self
+            .world
+            .trace(self.solver.as_ref(), &ray, range, Query::First, c, scratch)
+            .map(|hit| {
+                c.hits += 1;
+                c.uncertified += u64::from(!hit.certified);
+                let n = self.world.normal(hit.object, ray.at(hit.t), -ray.dir);
+                (hit, Surface::on_ray(hit.object, &ray, hit.t, n))
+            });
+        Primary {
+            hit,
+            enclosures: c.enclosures - before,
+        }
+    }
+
+    /// Shades a traced primary ray into its pixel.
+    fn finish(&self, primary: &Primary, c: &mut Counters, scratch: &mut Scratch) -> Pixel {
+        let before = c.enclosures;
+        let Some((hit, surface)) = primary.hit else {
             let mut p = Pixel::background(self.background);
-            p.enclosures = (c.enclosures - before) as u32;
+            p.enclosures = primary.enclosures.min(u64::from(u32::MAX)) as u32;
             return p;
         };
-        c.hits += 1;
-        c.uncertified += u64::from(!hit.certified);
-        let x = ray.at(hit.t);
-        let n = self.world.normal(hit.object, x, -ray.dir);
-        let surface = Surface::on_ray(hit.object, &ray, hit.t, n);
         let rgb = shade(
             &self.world,
             self.solver.as_ref(),
@@ -197,17 +222,41 @@ impl Renderer {
             c,
             scratch,
         );
+        let enclosures = primary.enclosures + (c.enclosures - before);
         Pixel {
             rgba: [rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, 1.0],
             depth: hit.t as f32,
-            normal: n.as_vec3().to_array(),
-            enclosures: (c.enclosures - before).min(u64::from(u32::MAX)) as u32,
+            normal: surface.normal.as_vec3().to_array(),
+            enclosures: enclosures.min(u64::from(u32::MAX)) as u32,
             uncertified: !hit.certified,
         }
     }
 
+    /// The cones of a tile's shadow rays, one per light that some of its hits face.
+    fn shadow_cones(&self, primaries: &[Primary]) -> Vec<Cone> {
+        let (mut origins, mut dirs) = (Vec::new(), Vec::new());
+        self.lights
+            .iter()
+            .filter_map(|light| {
+                origins.clear();
+                dirs.clear();
+                for (_, s) in primaries.iter().filter_map(|p| p.hit.as_ref()) {
+                    if let Some((ray, _)) = shadow_ray(&self.world, light, s) {
+                        origins.push(ray.origin);
+                        dirs.push(ray.dir);
+                    }
+                }
+                Cone::around_rays(&origins, &dirs)
+            })
+            .collect()
+    }
+
     /// Renders one tile at full resolution, or with one sample per `step × step` block (the
     /// sample at the block's centre fills the block) for a quick progressive pass.
+    ///
+    /// The tile's primary rays are traced first, with only the atoms their cone may meet
+    /// ([`World::focus`]); then their shadow rays, with only the atoms that the cone of the
+    /// shadow rays towards each light may meet.
     pub fn render_tile(
         &self,
         tile: Tile,
@@ -221,21 +270,37 @@ impl Renderer {
         let cone = self
             .camera
             .cone(x0, y0, x0 + f64::from(tile.w), y0 + f64::from(tile.h));
-        self.world.focus(cone, &mut scratch);
-        let mut pixels = vec![Pixel::background(self.background); (tile.w * tile.h) as usize];
-        for by in (0..tile.h).step_by(step as usize) {
-            if cancel.load(Ordering::Relaxed) {
+        self.world.focus(cone.as_slice(), &mut scratch);
+        let blocks: Vec<(u32, u32)> = (0..tile.h)
+            .step_by(step as usize)
+            .flat_map(|by| (0..tile.w).step_by(step as usize).map(move |bx| (bx, by)))
+            .collect();
+        let mut primaries = Vec::with_capacity(blocks.len());
+        for &(bx, by) in &blocks {
+            if bx == 0 && cancel.load(Ordering::Relaxed) {
                 return Err(Cancelled);
             }
-            for bx in (0..tile.w).step_by(step as usize) {
-                let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
-                let cx = f64::from(tile.x + bx) + 0.5 * f64::from(bw);
-                let cy = f64::from(tile.y + by) + 0.5 * f64::from(bh);
-                let p = self.sample(cx, cy, &mut c, &mut scratch);
-                for yy in by..by + bh {
-                    for xx in bx..bx + bw {
-                        pixels[(yy * tile.w + xx) as usize] = p;
-                    }
+            let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
+            let cx = f64::from(tile.x + bx) + 0.5 * f64::from(bw);
+            let cy = f64::from(tile.y + by) + 0.5 * f64::from(bh);
+            primaries.push(self.primary(cx, cy, &mut c, &mut scratch));
+        }
+        let shadow_cones = if self.options.shadows {
+            self.shadow_cones(&primaries)
+        } else {
+            Vec::new()
+        };
+        self.world.focus(&shadow_cones, &mut scratch);
+        let mut pixels = vec![Pixel::background(self.background); (tile.w * tile.h) as usize];
+        for (&(bx, by), primary) in blocks.iter().zip(&primaries) {
+            if bx == 0 && cancel.load(Ordering::Relaxed) {
+                return Err(Cancelled);
+            }
+            let p = self.finish(primary, &mut c, &mut scratch);
+            let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
+            for yy in by..by + bh {
+                for xx in bx..bx + bw {
+                    pixels[(yy * tile.w + xx) as usize] = p;
                 }
             }
         }

@@ -52,6 +52,28 @@ pub fn shadow_offset(feature: f64, s: &Surface) -> f64 {
         .max(64.0 * f64::EPSILON * s.x.abs().max_element())
 }
 
+/// The shadow ray from the hit `s` towards `light`, and the part of it where a blocker would
+/// cast its shadow: lifted off the surface by [`shadow_offset`], its unit direction towards
+/// the light. `None` where the surface faces away from the light, which leaves it dark there
+/// without a shadow ray.
+pub fn shadow_ray(world: &World, light: &Light, s: &Surface) -> Option<(Ray, Interval)> {
+    let (to_light, distance) = match light.kind() {
+        LightKind::Point(p) => {
+            let d = p - s.x;
+            (d.normalize_or_zero(), d.length())
+        }
+        LightKind::Directional(d) => (d, f64::INFINITY),
+    };
+    if s.normal.dot(to_light) <= 0.0 {
+        return None;
+    }
+    // The root function's feature size: the field's own is worked out anew from every atom.
+    let feature = world.objects()[s.object].root.feature_size();
+    let origin = s.x + s.normal * shadow_offset(feature, s);
+    let range = Interval::new(0.0, distance).unwrap_or(Interval::ENTIRE);
+    Some((Ray::new(origin, to_light), range))
+}
+
 /// Shades the hit `s` in linear RGB.
 pub fn shade(
     world: &World,
@@ -62,30 +84,19 @@ pub fn shade(
     c: &mut Counters,
     scratch: &mut Scratch,
 ) -> [f64; 3] {
-    let (x, n) = (s.x, s.normal);
+    let n = s.normal;
     let object = &world.objects()[s.object];
     let m = &object.material;
-    let albedo = object.albedo(x);
+    let albedo = object.albedo(s.x);
     let mut colour = albedo * m.ambient();
     let eye = -s.view.normalize();
-    // The root function's feature size: the field's own is worked out anew from every atom.
-    let origin = x + n * shadow_offset(object.root.feature_size(), s);
     for light in lights {
-        let (to_light, distance) = match light.kind() {
-            LightKind::Point(p) => {
-                let d = p - x;
-                (d.normalize_or_zero(), d.length())
-            }
-            LightKind::Directional(d) => (d, f64::INFINITY),
-        };
-        let lambert = n.dot(to_light);
-        if lambert <= 0.0 {
+        let Some((ray, range)) = shadow_ray(world, light, s) else {
             continue;
-        }
+        };
+        let to_light = ray.dir;
         if shadows {
             c.shadow_rays += 1;
-            let ray = Ray::new(origin, to_light);
-            let range = Interval::new(0.0, distance).unwrap_or(Interval::ENTIRE);
             if world
                 .trace(solver, &ray, range, Query::Any, c, scratch)
                 .is_some()
@@ -93,6 +104,7 @@ pub fn shade(
                 continue;
             }
         }
+        let lambert = n.dot(to_light);
         let half = (to_light + eye).normalize_or_zero();
         let spec = n.dot(half).max(0.0).powf(m.shininess());
         let radiance = DVec3::from_array(light.colour()) * light.intensity();

@@ -135,9 +135,15 @@ pub struct Scratch {
     active: Vec<u32>,
     /// Per object, the root function of its active atoms (kept for its memory).
     local: Vec<Option<RootFn>>,
-    /// The cone of the rays being traced (a tile's primary rays), if set by [`World::focus`].
-    focus: Option<Cone>,
-    /// Per object, the hierarchy of its atoms that rays of `focus` may meet.
+    /// The bundles of rays being traced (a tile's primary rays, or its shadow rays towards each
+    /// light), set by [`World::focus`].
+    focus: Vec<Focus>,
+}
+
+/// A bundle of rays and, per object, the hierarchy of its atoms they may meet.
+#[derive(Debug)]
+struct Focus {
+    cone: Cone,
     among: Vec<Option<BallTree>>,
 }
 
@@ -216,19 +222,22 @@ impl World {
         self.extent.radius
     }
 
-    /// Makes the traces that use `scratch` look only at the atoms that rays of `cone` may
-    /// meet, for the rays it holds (a tile's primary rays); any other ray is traced as
-    /// before. `None` forgets the cone. One walk of each hierarchy for the whole bundle
-    /// instead of one per ray.
-    pub fn focus(&self, cone: Option<Cone>, scratch: &mut Scratch) {
-        scratch.focus = cone;
-        let Some(cone) = cone else {
-            return;
-        };
-        scratch.among.clear();
-        scratch
-            .among
-            .extend(self.objects.iter().map(|o| o.root.gather_in_cone(&cone)));
+    /// Makes the traces that use `scratch` look, for a ray that one of `cones` holds, only at
+    /// the atoms that the cone's rays may meet (a tile's primary rays; its shadow rays towards
+    /// each light); any other ray is traced as before. An empty slice forgets the cones. One
+    /// walk of each hierarchy for the whole bundle instead of one per ray.
+    pub fn focus(&self, cones: &[Cone], scratch: &mut Scratch) {
+        scratch.focus.clear();
+        scratch.focus.extend(cones.iter().map(|&cone| {
+            Focus {
+                cone,
+                among: self
+                    .objects
+                    .iter()
+                    .map(|o| o.root.gather_in_cone(&cone))
+                    .collect(),
+            }
+        }));
     }
 
     /// The nearest hit along `ray` with t in `range` (First), or any hit (Any).
@@ -249,13 +258,9 @@ impl World {
         if scratch.local.len() < self.objects.len() {
             scratch.local.resize_with(self.objects.len(), || None);
         }
-        let focused = scratch.focus.is_some_and(|cone| cone.holds(ray));
+        let focus = scratch.focus.iter().position(|f| f.cone.holds(ray));
         for (i, o) in self.objects.iter().enumerate() {
-            let among = scratch
-                .among
-                .get(i)
-                .filter(|_| focused)
-                .and_then(Option::as_ref);
+            let among = focus.and_then(|k| scratch.focus[k].among[i].as_ref());
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });

@@ -187,7 +187,7 @@ impl RootFn {
         among
             .unwrap_or(tree)
             .for_each_chord(ray, range, |i, chord| chords.push((i, chord)));
-        chords.sort_unstable_by(|a, b| a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0)));
+        sort_chords(chords);
         true
     }
 
@@ -341,6 +341,29 @@ impl RootFn {
     }
 }
 
+/// Sorts chords by where they start (ties by atom): by insertion, as they come nearly sorted
+/// from a tile's gathered atoms (front to back) and then take about one comparison each; by a
+/// general sort once insertion has moved them more than a few places each.
+fn sort_chords(chords: &mut [(u32, Interval)]) {
+    let order = |a: &(u32, Interval), b: &(u32, Interval)| {
+        a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0))
+    };
+    let budget = 8 * chords.len();
+    let mut moves = 0;
+    for i in 1..chords.len() {
+        let mut j = i;
+        while j > 0 && order(&chords[j], &chords[j - 1]).is_lt() {
+            chords.swap(j, j - 1);
+            j -= 1;
+        }
+        moves += i - j;
+        if moves > budget {
+            chords.sort_unstable_by(order);
+            return;
+        }
+    }
+}
+
 /// The term sum of a GSE model whose family has a shape; `None` otherwise. Zero-weight points
 /// are left out (d_max, which counts every point, is only in the positive factor), which keeps
 /// 0 · h(0) = NaN out of every sum.
@@ -412,4 +435,31 @@ fn compact_terms<K: Falloff, S: TermShape<Param = ()>>(
 /// outside ball i term i is 0.
 fn support_balls<K: Falloff>(atoms: &[crate::compact::CompactAtom<K>]) -> BallTree {
     BallTree::new(&crate::atoms::reach_balls(atoms))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// Nearly sorted (insertion finishes), shuffled (it gives up for the general sort), with
+    /// ties: always the order of a plain sort by start, then atom.
+    #[test]
+    fn chords_sort_by_start_then_atom_however_they_come() {
+        let mut rng = SplitMix64::new(3);
+        for n in [0, 1, 2, 5, 40, 300] {
+            for jitter in [0.0, 0.5, 3.0, 1e6] {
+                let mut chords: Vec<(u32, Interval)> = (0..n)
+                    .map(|i| {
+                        let t = (f64::from(i) + rng.range(-jitter, jitter)).round();
+                        ((i * 7919) % 1000, Interval::new(t, t + 1.0).unwrap())
+                    })
+                    .collect();
+                let mut want = chords.clone();
+                want.sort_by(|a, b| a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0)));
+                sort_chords(&mut chords);
+                assert_eq!(chords, want, "n = {n}, jitter = {jitter}");
+            }
+        }
+    }
 }
