@@ -234,3 +234,26 @@ fn two_argument_models_of_many_points_match_the_reference() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// A real molecule (1HVR, 1,560 atoms as POV-Ray's blob, `gse render`'s camera) at 64 px: the
+/// interval solver — with the atom hierarchies and the tiles' cones that keep only the atoms
+/// each ray may meet — against the reference, which uses neither (F's generic enclosure over
+/// every atom, along the whole ray inside the world's extent).
+#[test]
+fn the_molecule_has_no_holes_at_64_px_against_the_reference() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../crates/gse-core/tests/molecules/1hvr.pdb");
+    let scene = gse_core::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let start = std::time::Instant::now();
+    let reference = render(&scene, small(&scene, 64, SolverKind::Reference, false)).hit_mask();
+    let interval = render(&scene, small(&scene, 64, SolverKind::Interval, false)).hit_mask();
+    let wrong = mismatches(&interval, &reference);
+    let hits = reference.iter().filter(|h| **h).count();
+    println!(
+        "1hvr {} px {hits} hits   interval {wrong} wrong ({:.1} s)",
+        reference.len(),
+        start.elapsed().as_secs_f64()
+    );
+    assert!(hits > reference.len() / 5, "the molecule fills the view");
+    assert_eq!(wrong, 0, "pixels that differ from the reference");
+}
