@@ -257,3 +257,31 @@ fn the_molecule_has_no_holes_at_64_px_against_the_reference() {
     assert!(hits > reference.len() / 5, "the molecule fills the view");
     assert_eq!(wrong, 0, "pixels that differ from the reference");
 }
+
+/// An orthographic camera (parallel rays, tiles culled by a cone with a spread of origins) on a
+/// compact-support scene and a GSE one, at 96 px: no pixel differs from the reference.
+#[test]
+fn orthographic_views_match_the_reference() {
+    use gse_core::scene::Projection;
+    let mut failures = Vec::new();
+    for (name, mut scene) in bundled_scenes() {
+        if !matches!(name.as_str(), "pov-blob" | "fig4-shapes" | "soft-objects") {
+            continue;
+        }
+        let view_height = scene.camera.view_height();
+        scene.camera = scene
+            .camera
+            .with_projection(Projection::Orthographic { view_height })
+            .expect("a valid camera");
+        let reference = render(&scene, small(&scene, 96, SolverKind::Reference, false)).hit_mask();
+        let interval = render(&scene, small(&scene, 96, SolverKind::Interval, false)).hit_mask();
+        let wrong = mismatches(&interval, &reference);
+        let hits = reference.iter().filter(|h| **h).count();
+        println!("{name:<16} orthographic {hits:>6} hits   interval {wrong:>4} wrong");
+        assert!(hits > 0, "{name}: nothing in view");
+        if wrong != 0 {
+            failures.push(format!("{name}: {wrong} pixels differ from the reference"));
+        }
+    }
+    assert_eq!(failures.len(), 0, "{failures:#?}");
+}

@@ -111,3 +111,33 @@ fn save_is_atomic_and_reads_back() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_orthographic_camera_parses_with_its_default_height_and_round_trips() {
+    use gse_core::scene::Projection;
+    let path = Path::new("ortho.toml");
+    let text = "[camera]\nposition = [0.0, 0.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n\
+                projection = \"orthographic\"\n\n[[gse]]\nsize = 0.5\n\
+                points = [ { position = [0.0, 0.0, 0.0], weight = 1.0 } ]\n";
+    let scene = Scene::parse(text, path).unwrap_or_else(|e| panic!("{e}"));
+    let Projection::Orthographic { view_height } = scene.camera.projection() else {
+        panic!("not orthographic: {:?}", scene.camera.projection())
+    };
+    // The height the default 40° pinhole sees at the look-at point, 4 away.
+    assert!((view_height - 8.0 * 20f64.to_radians().tan()).abs() < 1e-12);
+    assert!((scene.camera.fov_deg() - 40.0).abs() < 1e-9);
+    let again = Scene::parse(&scene.to_toml(path).unwrap(), path).unwrap();
+    assert_eq!(scene.camera, again.camera);
+    let explicit = Scene::parse(
+        &text.replace(
+            "\"orthographic\"\n",
+            "\"orthographic\"\nview_height = 2.5\n",
+        ),
+        path,
+    )
+    .unwrap();
+    assert_eq!(
+        explicit.camera.projection(),
+        Projection::Orthographic { view_height: 2.5 }
+    );
+}

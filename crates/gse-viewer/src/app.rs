@@ -320,6 +320,7 @@ impl GseApp {
             if ui.button("Reset view").clicked() {
                 self.orbit = Orbit::from_camera(&self.editor.scene().camera);
             }
+            ui.checkbox(&mut self.orbit.orthographic, "orthographic");
             ui.separator();
             self.export.ui(ui, &self.view_scene());
         });
@@ -508,9 +509,12 @@ impl GseApp {
             }
             if r.dragged() {
                 // Move in the plane facing the camera, so the point stays under the cursor.
-                let depth = (p.position() - camera.eye()).dot(forward);
-                let per_pixel =
-                    2.0 * depth * (self.orbit.fov.to_radians() * 0.5).tan() / px[1] as f64;
+                let per_pixel = if self.orbit.orthographic {
+                    self.orbit.world_per_pixel(px[1] as f64)
+                } else {
+                    let depth = (p.position() - camera.eye()).dot(forward);
+                    2.0 * depth * (self.orbit.fov.to_radians() * 0.5).tan() / px[1] as f64
+                };
                 let d = r.drag_delta() * ppp;
                 let pos = p.position() + (right * f64::from(d.x) - up * f64::from(d.y)) * per_pixel;
                 self.editor.move_point(i, pos, false);

@@ -2,7 +2,7 @@
 //! distance, and turned into a scene camera for each render.
 
 use glam::DVec3;
-use gse_core::scene::Camera;
+use gse_core::scene::{Camera, Projection};
 
 /// An orbit around a target.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -15,8 +15,12 @@ pub struct Orbit {
     pub pitch: f64,
     /// Distance from the target.
     pub distance: f64,
-    /// Vertical field of view, degrees.
+    /// Vertical field of view, degrees; for an orthographic view, the angle its height spans
+    /// from the eye at the target's distance (so that zooming scales it, and switching the
+    /// projection keeps the target's size).
     pub fov: f64,
+    /// Parallel rays instead of a pinhole's.
+    pub orthographic: bool,
 }
 
 impl Orbit {
@@ -32,6 +36,7 @@ impl Orbit {
             pitch,
             distance,
             fov: c.fov_deg(),
+            orthographic: matches!(c.projection(), Projection::Orthographic { .. }),
         }
     }
 
@@ -44,7 +49,13 @@ impl Orbit {
 
     /// The scene camera for this orbit.
     pub fn camera(&self) -> Camera {
-        Camera::new(self.eye(), self.target, DVec3::Y, self.fov).unwrap_or_else(|_| {
+        let camera = if self.orthographic {
+            let view_height = 2.0 * self.distance * (self.fov.to_radians() * 0.5).tan();
+            Camera::orthographic(self.eye(), self.target, DVec3::Y, view_height)
+        } else {
+            Camera::new(self.eye(), self.target, DVec3::Y, self.fov)
+        };
+        camera.unwrap_or_else(|_| {
             Camera::new(DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, DVec3::Y, 40.0)
                 .expect("a valid camera")
         })
@@ -70,7 +81,7 @@ impl Orbit {
         self.distance = (self.distance * (-amount * 0.002).exp()).clamp(1e-3, 1e4);
     }
 
-    /// World units per pixel at the target's depth.
+    /// World units per pixel at the target's depth (at every depth, for an orthographic view).
     pub fn world_per_pixel(&self, height: f64) -> f64 {
         2.0 * self.distance * (self.fov.to_radians() * 0.5).tan() / height.max(1.0)
     }
@@ -92,5 +103,13 @@ mod tests {
         let o = Orbit::from_camera(&c);
         assert!((o.eye() - c.position()).length() < 1e-12);
         assert_eq!(o.camera().look_at(), c.look_at());
+        let ortho = Camera::orthographic(c.position(), c.look_at(), DVec3::Y, 2.5).unwrap();
+        let o = Orbit::from_camera(&ortho);
+        assert!(o.orthographic);
+        let Projection::Orthographic { view_height } = o.camera().projection() else {
+            panic!("the orbit lost the projection")
+        };
+        assert!((view_height - 2.5).abs() < 1e-12);
+        assert!((o.world_per_pixel(100.0) - 0.025).abs() < 1e-12);
     }
 }

@@ -277,3 +277,22 @@ fn snapshot_of_the_settled_editor() {
     ));
     h.snapshot("editor_default_scene");
 }
+
+#[test]
+fn the_orthographic_switch_renders_parallel_rays_of_the_same_size() {
+    let mut h = harness();
+    settle(&mut h);
+    let perspective = h.state().view_image().clone();
+    let fov = h.state().view_scene().camera.fov_deg();
+    h.get_by_label("orthographic").click();
+    settle(&mut h);
+    let camera = h.state().view_scene().camera;
+    assert!(matches!(
+        camera.projection(),
+        gse_core::scene::Projection::Orthographic { .. }
+    ));
+    // The same target at the same size, seen along parallel rays: a different image.
+    assert!((camera.fov_deg() - fov).abs() < 1e-9);
+    assert_ne!(h.state().view_image().pixels, perspective.pixels);
+    assert_view_is_the_renderers_image(&h);
+}

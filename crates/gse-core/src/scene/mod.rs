@@ -11,6 +11,7 @@
 //! look_at = [0.0, 0.0, 0.0]
 //! up = [0.0, 1.0, 0.0]        # optional
 //! fov = 40.0                   # vertical field of view in degrees, optional
+//! # projection = "orthographic" # with view_height = 2.0 instead of fov (world units)
 //!
 //! [image]                      # optional
 //! width = 512
@@ -80,27 +81,95 @@ pub const MAX_IMAGE_PIXELS: u64 = 64 * 1024 * 1024;
 /// The most objects one scene may hold.
 pub const MAX_OBJECTS: usize = 256;
 
-/// A pinhole camera: where it is, what it looks at, which way is up, and its vertical field of
-/// view. Valid by construction: the view direction and up are not parallel, fov ∈ (0°, 180°).
+/// How a camera maps the scene onto the image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// A pinhole: rays from the eye, spanning this vertical field of view (degrees).
+    Perspective {
+        /// The vertical field of view, degrees, in (0, 180).
+        fov_deg: f64,
+    },
+    /// Parallel rays along the view direction, from the plane through the eye across it,
+    /// spanning this height (world units) from the image's top to its bottom.
+    Orthographic {
+        /// The height of the view, world units, > 0.
+        view_height: f64,
+    },
+}
+
+/// A camera: where it is, what it looks at, which way is up, and its projection (a pinhole's
+/// vertical field of view, or an orthographic view's height). Valid by construction: the view
+/// direction and up are not parallel, fov ∈ (0°, 180°), a view height > 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     position: DVec3,
     look_at: DVec3,
     up: DVec3,
-    fov_deg: f64,
+    projection: Projection,
 }
 
 impl Camera {
     /// The default vertical field of view, in degrees.
     pub const DEFAULT_FOV: f64 = 40.0;
 
-    /// A camera, refusing a look-at equal to the position, an up parallel to the view, and a
-    /// field of view outside (0°, 180°).
+    /// A pinhole camera, refusing a look-at equal to the position, an up parallel to the view,
+    /// and a field of view outside (0°, 180°).
     pub fn new(
         position: DVec3,
         look_at: DVec3,
         up: DVec3,
         fov_deg: f64,
+    ) -> Result<Camera, ModelError> {
+        let fov_deg = finite("fov", fov_deg)?;
+        if !(fov_deg > 0.0 && fov_deg < 180.0) {
+            return Err(ModelError::new(
+                "fov",
+                format!("{fov_deg} must lie strictly between 0 and 180 degrees"),
+            ));
+        }
+        Camera::with(position, look_at, up, Projection::Perspective { fov_deg })
+    }
+
+    /// An orthographic camera whose view is `view_height` high, refusing what
+    /// [`Camera::new`] refuses and a view height that is not a finite number > 0.
+    pub fn orthographic(
+        position: DVec3,
+        look_at: DVec3,
+        up: DVec3,
+        view_height: f64,
+    ) -> Result<Camera, ModelError> {
+        let view_height = finite("view_height", view_height)?;
+        if view_height <= 0.0 || view_height > 1e30 {
+            return Err(ModelError::new(
+                "view_height",
+                format!("{view_height} must be greater than 0 (and at most 1e30)"),
+            ));
+        }
+        Camera::with(
+            position,
+            look_at,
+            up,
+            Projection::Orthographic { view_height },
+        )
+    }
+
+    /// The same view with another projection (validated as its constructor does).
+    pub fn with_projection(&self, projection: Projection) -> Result<Camera, ModelError> {
+        match projection {
+            Projection::Perspective { fov_deg } => {
+                Camera::new(self.position, self.look_at, self.up, fov_deg)
+            }
+            Projection::Orthographic { view_height } => {
+                Camera::orthographic(self.position, self.look_at, self.up, view_height)
+            }
+        }
+    }
+
+    fn with(
+        position: DVec3,
+        look_at: DVec3,
+        up: DVec3,
+        projection: Projection,
     ) -> Result<Camera, ModelError> {
         let position = finite_vec("position", position.to_array())?;
         let look_at = finite_vec("look_at", look_at.to_array())?;
@@ -118,18 +187,11 @@ impl Camera {
                 format!("{:?} is parallel to the view direction", up.to_array()),
             ));
         }
-        let fov_deg = finite("fov", fov_deg)?;
-        if !(fov_deg > 0.0 && fov_deg < 180.0) {
-            return Err(ModelError::new(
-                "fov",
-                format!("{fov_deg} must lie strictly between 0 and 180 degrees"),
-            ));
-        }
         Ok(Camera {
             position,
             look_at,
             up,
-            fov_deg,
+            projection,
         })
     }
 
@@ -148,9 +210,34 @@ impl Camera {
         self.up
     }
 
-    /// The vertical field of view in degrees.
+    /// The projection.
+    pub fn projection(&self) -> Projection {
+        self.projection
+    }
+
+    /// The vertical field of view in degrees: a pinhole's own, or for an orthographic camera
+    /// the angle its view height spans seen from the eye at the look-at distance (the pinhole
+    /// that frames the look-at plane alike).
     pub fn fov_deg(&self) -> f64 {
-        self.fov_deg
+        match self.projection {
+            Projection::Perspective { fov_deg } => fov_deg,
+            Projection::Orthographic { view_height } => {
+                let d = (self.look_at - self.position).length();
+                (2.0 * (0.5 * view_height / d).atan()).to_degrees()
+            }
+        }
+    }
+
+    /// The view height at the look-at distance: an orthographic camera's own, or the height a
+    /// pinhole's field of view spans there.
+    pub fn view_height(&self) -> f64 {
+        match self.projection {
+            Projection::Perspective { fov_deg } => {
+                let d = (self.look_at - self.position).length();
+                2.0 * d * (0.5 * fov_deg.to_radians()).tan()
+            }
+            Projection::Orthographic { view_height } => view_height,
+        }
     }
 }
 

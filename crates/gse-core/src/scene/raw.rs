@@ -51,6 +51,10 @@ pub struct RawCamera {
     pub up: Option<SVec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fov: Option<SNum>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub projection: Option<Spanned<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view_height: Option<SNum>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]

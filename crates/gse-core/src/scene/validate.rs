@@ -203,13 +203,45 @@ fn camera(cx: &Ctx, c: &Spanned<RawCamera>) -> Result<Camera, SceneError> {
         ("look_at", Some(r.look_at.span())),
         ("up", span_of(&r.up)),
         ("fov", span_of(&r.fov)),
+        ("view_height", span_of(&r.view_height)),
     ];
-    let cam = Camera::new(
-        DVec3::from_array(*r.position.get_ref()),
-        DVec3::from_array(*r.look_at.get_ref()),
-        DVec3::from_array(value_or(&r.up, [0.0, 1.0, 0.0])),
-        value_or(&r.fov, Camera::DEFAULT_FOV),
-    );
+    let position = DVec3::from_array(*r.position.get_ref());
+    let look_at = DVec3::from_array(*r.look_at.get_ref());
+    let up = DVec3::from_array(value_or(&r.up, [0.0, 1.0, 0.0]));
+    let orthographic = match &r.projection {
+        None => false,
+        Some(p) => match p.get_ref().as_str() {
+            "perspective" => false,
+            "orthographic" => true,
+            other => {
+                return Err(cx.err(
+                    p.span(),
+                    format!("projection \"{other}\" is not one of perspective, orthographic"),
+                ));
+            }
+        },
+    };
+    let cam = if orthographic {
+        if let Some(f) = &r.fov {
+            return Err(cx.err(
+                f.span(),
+                "fov is not used by an orthographic camera (it has view_height)",
+            ));
+        }
+        // By default the height a pinhole of the default field of view sees at the look-at
+        // point, so that switching the projection keeps the subject's size.
+        let distance = (look_at - position).length();
+        let default = 2.0 * distance * (0.5 * Camera::DEFAULT_FOV.to_radians()).tan();
+        Camera::orthographic(position, look_at, up, value_or(&r.view_height, default))
+    } else {
+        if let Some(h) = &r.view_height {
+            return Err(cx.err(
+                h.span(),
+                "view_height is only used with projection = \"orthographic\"",
+            ));
+        }
+        Camera::new(position, look_at, up, value_or(&r.fov, Camera::DEFAULT_FOV))
+    };
     cx.check(cam, &spans, &c.span())
 }
 

@@ -2,7 +2,7 @@
 //! that what is written is exactly what is read.
 
 use super::raw::*;
-use super::{LightKind, MoleculeSource, Scene};
+use super::{LightKind, MoleculeSource, Projection, Scene};
 use crate::compact::{CompactBlobs, Falloff};
 use crate::model::{BumpFn, ShapeFamily};
 use crate::object::AnyField;
@@ -15,11 +15,21 @@ fn s<T>(v: T) -> Spanned<T> {
 
 pub fn to_toml(scene: &Scene) -> Result<String, String> {
     let c = &scene.camera;
+    let (fov, projection, view_height) = match c.projection() {
+        Projection::Perspective { fov_deg } => (Some(s(fov_deg)), None, None),
+        Projection::Orthographic { view_height } => (
+            None,
+            Some(s("orthographic".to_string())),
+            Some(s(view_height)),
+        ),
+    };
     let camera = RawCamera {
         position: s(c.position().to_array()),
         look_at: s(c.look_at().to_array()),
         up: Some(s(c.up().to_array())),
-        fov: Some(s(c.fov_deg())),
+        fov,
+        projection,
+        view_height,
     };
     let image = RawImage {
         width: Some(s(i64::from(scene.image.width()))),
