@@ -13,7 +13,7 @@
 
 use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula, smallest_radius};
 use crate::bounds::Bounds;
-use crate::error::{ModelError, count, finite, finite_vec, length, positive};
+use crate::error::{ModelError, count_up_to, finite, finite_vec, length, positive};
 use crate::field::{Enclosure, Field, Formula};
 use crate::ray::Ray;
 use glam::DVec3;
@@ -138,6 +138,13 @@ pub struct CompactBlobs<K> {
     threshold: f64,
 }
 
+/// The most atoms a compact-support object may have: far more than a GSE model or Blinn's
+/// molecule ([`MAX_POINTS`](crate::MAX_POINTS)), as a ray's cost grows only with the atoms near
+/// it (see `ball_tree.rs`). An atom takes about 300 bytes rendered (the atoms, the engine's
+/// lanes and the hierarchies over them: 290 measured at 1M atoms by
+/// `cargo bench -p gse-tests --bench scale_table`), so the most take about 1.2 GB.
+pub const MAX_COMPACT_ATOMS: usize = 1 << 22;
+
 /// Wyvill's soft objects.
 pub type SoftObjects = CompactBlobs<Wyvill>;
 /// POV-Ray's blob.
@@ -147,11 +154,12 @@ impl<K: Falloff> CompactBlobs<K> {
     /// The family's default threshold ([`Falloff::DEFAULT_THRESHOLD`]).
     pub const DEFAULT_THRESHOLD: f64 = K::DEFAULT_THRESHOLD;
 
-    /// 1 to [`MAX_POINTS`](crate::MAX_POINTS) atoms with threshold `T > 0`.
+    /// 1 to [`MAX_COMPACT_ATOMS`] atoms with threshold `T > 0`.
     pub fn new(atoms: Vec<CompactAtom<K>>, threshold: f64) -> Result<Self, ModelError> {
-        count(
+        count_up_to(
             "atoms",
             atoms.len(),
+            MAX_COMPACT_ATOMS,
             &format!("is empty: a [[{}]] object needs at least one atom", K::NAME),
             "atoms",
         )?;

@@ -133,16 +133,24 @@ pub fn finite_vec(field: &'static str, v: [f64; 3]) -> Result<glam::DVec3, Model
 /// Checks that a field holds 1 to [`crate::MAX_POINTS`] items: `empty` is the message for none,
 /// `what` names the items in the message for too many.
 pub fn count(field: &'static str, len: usize, empty: &str, what: &str) -> Result<(), ModelError> {
+    count_up_to(field, len, crate::MAX_POINTS, empty, what)
+}
+
+/// [`count`] with another most.
+pub fn count_up_to(
+    field: &'static str,
+    len: usize,
+    most: usize,
+    empty: &str,
+    what: &str,
+) -> Result<(), ModelError> {
     if len == 0 {
         return Err(ModelError::new(field, empty));
     }
-    if len > crate::MAX_POINTS {
+    if len > most {
         return Err(ModelError::new(
             field,
-            format!(
-                "has {len} {what}; at most {} are allowed",
-                crate::MAX_POINTS
-            ),
+            format!("has {len} {what}; at most {most} are allowed"),
         ));
     }
     Ok(())

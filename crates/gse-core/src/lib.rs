@@ -50,7 +50,8 @@ mod tight_balls;
 pub use blinn::{BlinnAtom, BlinnBlobs};
 pub use bounds::{Ball, Bounds};
 pub use compact::{
-    BlobAtom, CompactAtom, CompactBlobs, Falloff, PovBlob, PovRay, SoftAtom, SoftObjects, Wyvill,
+    BlobAtom, CompactAtom, CompactBlobs, Falloff, MAX_COMPACT_ATOMS, PovBlob, PovRay, SoftAtom,
+    SoftObjects, Wyvill,
 };
 pub use engine::{FrustumSlab, RootFn, RootKind};
 pub use error::ModelError;

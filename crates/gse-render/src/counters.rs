@@ -14,6 +14,10 @@ pub struct Counters {
     pub shadow_rays: u64,
     /// Segment enclosures evaluated (F and F' over a segment).
     pub enclosures: u64,
+    /// Terms those enclosures summed: each enclosure counts the terms (gravity points or
+    /// atoms) of the root function it was taken of — all of an object's, or the few of a
+    /// restricted search.
+    pub term_visits: u64,
     /// Point evaluations during root refinement (Newton and regula falsi steps).
     pub refinement_steps: u64,
     /// Primary rays that hit a surface.
@@ -30,6 +34,7 @@ impl AddAssign for Counters {
         self.primary_rays += o.primary_rays;
         self.shadow_rays += o.shadow_rays;
         self.enclosures += o.enclosures;
+        self.term_visits += o.term_visits;
         self.refinement_steps += o.refinement_steps;
         self.hits += o.hits;
         self.uncertified += o.uncertified;
@@ -53,6 +58,11 @@ impl RenderStats {
         self.counters.enclosures as f64 / self.counters.primary_rays.max(1) as f64
     }
 
+    /// Mean terms summed per primary ray (shadow rays' included).
+    pub fn term_visits_per_primary_ray(&self) -> f64 {
+        self.counters.term_visits as f64 / self.counters.primary_rays.max(1) as f64
+    }
+
     /// Primary plus shadow rays per second of wall time.
     pub fn rays_per_second(&self) -> f64 {
         let rays = (self.counters.primary_rays + self.counters.shadow_rays) as f64;
@@ -63,7 +73,7 @@ impl RenderStats {
     pub fn report(&self) -> String {
         let c = &self.counters;
         format!(
-            "time              {:.3} s\nprimary rays      {}\nshadow rays       {}\nhits              {}\nuncertified hits  {}\ncapped searches   {}\nenclosures        {}\nrefinement steps  {}\nenclosures/ray    {:.2}\nrays/s            {:.0}",
+            "time              {:.3} s\nprimary rays      {}\nshadow rays       {}\nhits              {}\nuncertified hits  {}\ncapped searches   {}\nenclosures        {}\nrefinement steps  {}\nenclosures/ray    {:.2}\nterms summed      {}\nterms/ray         {:.1}\nrays/s            {:.0}",
             self.time.as_secs_f64(),
             c.primary_rays,
             c.shadow_rays,
@@ -73,6 +83,8 @@ impl RenderStats {
             c.enclosures,
             c.refinement_steps,
             self.enclosures_per_primary_ray(),
+            c.term_visits,
+            self.term_visits_per_primary_ray(),
             self.rays_per_second()
         )
     }

@@ -273,7 +273,7 @@ impl World {
                 if scratch.segments.is_empty() {
                     None
                 } else {
-                    solver.find(&o.root, ray, &scratch.segments, query, c)
+                    find_counting_terms(solver, &o.root, ray, &scratch.segments, query, c)
                 }
             };
             if let Some(root) = found {
@@ -304,6 +304,21 @@ impl World {
         };
         if n.dot(towards) < 0.0 { -n } else { n }
     }
+}
+
+/// `solver.find`, with the terms its enclosures summed added to the counters.
+fn find_counting_terms(
+    solver: &dyn Solver,
+    root: &RootFn,
+    ray: &Ray,
+    segments: &[Interval],
+    query: Query,
+    c: &mut Counters,
+) -> Option<crate::solver::Root> {
+    let before = c.enclosures;
+    let found = solver.find(root, ray, segments, query, c);
+    c.term_visits += (c.enclosures - before) * root.centres().len() as u64;
+    found
 }
 
 /// How many atoms' chords start in each piece of a ray that [`trace_pieces`] searches.
@@ -361,7 +376,7 @@ fn trace_pieces(
             }
             slot @ None => &*slot.insert(root.restricted(active)),
         };
-        if let Some(hit) = solver.find(piece, ray, segments, query, c) {
+        if let Some(hit) = find_counting_terms(solver, piece, ray, segments, query, c) {
             return Some(hit);
         }
     }

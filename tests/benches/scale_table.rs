@@ -1,0 +1,124 @@
+//! How a compact-support object's cost grows with its size: n = 64 … 1M atoms of POV-Ray's blob
+//! (radius 3.4, strength 1, threshold 0.6 — 1HVR's carbon) at one density (0.05 atoms per unit
+//! volume, about a protein's) in a box that grows with n, seen obliquely by a camera that
+//! frames the box, one light with shadows. Per n: the CPU seconds of the render (every thread),
+//! the part of it that built the renderer (bounds and hierarchies), enclosures and terms summed per primary ray (shadow rays' included), and the memory the
+//! object takes (resident set before the atoms are made and after the renderer is built).
+//!
+//!     cargo bench -p gse-tests --bench scale_table                 # 256², up to 1M atoms
+//!     GSE_BENCH_SIZE=512 GSE_BENCH_MAX=100000 cargo bench -p gse-tests --bench scale_table
+
+use glam::DVec3;
+use gse_core::rng::SplitMix64;
+use gse_core::scene::{Camera, Scene};
+use gse_core::{AnyField, BlobAtom, PovBlob};
+use gse_render::{RenderOptions, Renderer, SolverKind};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+const DENSITY: f64 = 0.05;
+const RADIUS: f64 = 3.4;
+
+/// CPU seconds so far of this process, every thread (utime + stime, in Linux's 100 Hz ticks).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").expect("/proc/self/stat");
+    let rest = &stat[stat.rfind(')').expect("stat format") + 2..];
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0.0))
+        .collect();
+    (f[11] + f[12]) * 0.01
+}
+
+/// The resident set, bytes.
+fn resident() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(0.0, |kb| kb * 1024.0)
+}
+
+fn env_usize(name: &str, default: usize) -> usize {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// A scene of `n` random blob atoms in a box of `n / DENSITY` volume, framed obliquely.
+fn scene(template: &Scene, n: usize) -> Scene {
+    let side = (n as f64 / DENSITY).cbrt();
+    let mut rng = SplitMix64::new(n as u64);
+    let atoms: Vec<BlobAtom> = (0..n)
+        .map(|_| {
+            let c = DVec3::new(
+                rng.range(0.0, side),
+                rng.range(0.0, side),
+                rng.range(0.0, side),
+            );
+            BlobAtom::new(c, RADIUS, 1.0).expect("a valid atom")
+        })
+        .collect();
+    let mut scene = template.clone();
+    scene.objects[0].field = AnyField::Blob(PovBlob::new(atoms, 0.6).expect("a valid blob"));
+    let centre = DVec3::splat(0.5 * side);
+    let reach = 0.5 * (side + 2.0 * RADIUS) * 3f64.sqrt();
+    let distance = 1.1 * reach / (0.5 * Camera::DEFAULT_FOV.to_radians()).sin();
+    let eye = centre + DVec3::new(0.3, 0.4, 1.0).normalize() * distance;
+    scene.camera = Camera::new(eye, centre, DVec3::Y, Camera::DEFAULT_FOV).expect("a camera");
+    scene
+}
+
+fn main() {
+    let size = env_usize("GSE_BENCH_SIZE", 256) as u32;
+    let most = env_usize("GSE_BENCH_MAX", 1_000_000);
+    let template = Scene::parse(
+        "[camera]\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]\n\
+         [[blob]]\nthreshold = 0.6\natoms = [ { centre = [0.0, 0.0, 0.0], radius = 3.4, strength = 1.0 } ]\n\
+         [[light]]\ntype = \"directional\"\ndirection = [-0.4, 0.6, 0.7]\n",
+        Path::new("scale.toml"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/scale-table");
+    std::fs::create_dir_all(&out).expect("output folder");
+    println!(
+        "POV-Ray blob atoms at density {DENSITY}, radius {RADIUS}, {size}x{size}, shadows, all threads"
+    );
+    println!(
+        "{:>9} {:>8} {:>8} {:>9} {:>10} {:>9} {:>12}",
+        "atoms", "CPU s", "setup s", "enc/ray", "terms/ray", "hits", "bytes/atom"
+    );
+    for n in [64, 1_000, 10_000, 100_000, 1_000_000] {
+        if n > most {
+            break;
+        }
+        let before = resident();
+        let scene = scene(&template, n);
+        let options = RenderOptions {
+            width: size,
+            height: size,
+            solver: SolverKind::Interval,
+            shadows: true,
+            threads: None,
+            work_cap: RenderOptions::DEFAULT_WORK_CAP,
+        };
+        let start = cpu_seconds();
+        let renderer = Renderer::new(&scene, options);
+        let memory = (resident() - before) / n as f64;
+        let setup = cpu_seconds() - start;
+        let (fb, stats) = renderer
+            .render(&|_, _| {}, &AtomicBool::new(false))
+            .expect("not cancelled");
+        let cpu = cpu_seconds() - start;
+        gse_render::output::write_png(&fb, &out.join(format!("blob-{n}.png"))).expect("PNG");
+        println!(
+            "{n:>9} {cpu:>8.2} {setup:>8.2} {:>9.2} {:>10.1} {:>9} {memory:>12.0}",
+            stats.enclosures_per_primary_ray(),
+            stats.term_visits_per_primary_ray(),
+            stats.counters.hits
+        );
+    }
+    println!("images in {}", out.display());
+}
