@@ -10,6 +10,7 @@ use crate::ball_tree::BallTree;
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
+use std::sync::OnceLock;
 
 /// A closed ball.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,12 +85,22 @@ impl Ball {
 
 /// A union of balls outside which the field has no zero, optionally cut down to the inside of
 /// one more ball. See the module docs.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Bounds {
     balls: Vec<Ball>,
     within: Option<Ball>,
-    /// The balls' hierarchy: clipping a ray costs O(log n + k) ball tests.
-    tree: BallTree,
+    /// The balls' hierarchy: clipping a ray costs O(log n + k) ball tests. Built at the first
+    /// clip: an object that is searched another way (the compact families, through their root
+    /// function's own hierarchy) never builds it.
+    tree: OnceLock<BallTree>,
+}
+
+/// The same region: the same balls and outer ball (whether the hierarchy is built yet is not
+/// part of it).
+impl PartialEq for Bounds {
+    fn eq(&self, other: &Bounds) -> bool {
+        self.balls == other.balls && self.within == other.within
+    }
 }
 
 impl Bounds {
@@ -97,7 +108,7 @@ impl Bounds {
     pub fn new(balls: Vec<Ball>) -> Bounds {
         debug_assert!(!balls.is_empty());
         Bounds {
-            tree: BallTree::new(&balls),
+            tree: OnceLock::new(),
             balls,
             within: None,
         }
@@ -108,7 +119,7 @@ impl Bounds {
     pub fn within(balls: Vec<Ball>, within: Ball) -> Bounds {
         debug_assert!(!balls.is_empty());
         Bounds {
-            tree: BallTree::new(&balls),
+            tree: OnceLock::new(),
             balls,
             within: Some(within),
         }
@@ -170,7 +181,9 @@ impl Bounds {
                 None => return,
             },
         };
-        self.tree.for_each_chord(ray, range, f);
+        self.tree
+            .get_or_init(|| BallTree::new(&self.balls))
+            .for_each_chord(ray, range, f);
     }
 
     /// The part of `range` inside the one ball `b`, into `out` (cleared first).
