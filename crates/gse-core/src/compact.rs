@@ -140,9 +140,9 @@ pub struct CompactBlobs<K> {
 
 /// The most atoms a compact-support object may have: far more than a GSE model or Blinn's
 /// molecule ([`MAX_POINTS`](crate::MAX_POINTS)), as a ray's cost grows only with the atoms near
-/// it (see `ball_tree.rs`). An atom takes about 300 bytes rendered (the atoms, the engine's
-/// lanes and the hierarchies over them: 290 measured at 1M atoms by
-/// `cargo bench -p gse-tests --bench scale_table`), so the most take about 1.2 GB.
+/// it (see `ball_tree.rs`). An atom takes about 250 bytes rendered (the atoms, the engine's
+/// lanes and the hierarchy over them: 241 measured at 1M atoms by
+/// `cargo bench -p gse-tests --bench scale_table`), so the most take about 1 GB.
 pub const MAX_COMPACT_ATOMS: usize = 1 << 22;
 
 /// Wyvill's soft objects.
