@@ -199,12 +199,22 @@ impl BallTree {
         }
     }
 
-    /// The hierarchy of only the balls some ray of `cone` may pass through (a superset of the
-    /// balls any ray the cone [holds](Cone::holds) meets), reporting them by their indices in
-    /// this tree: for such a ray its [`BallTree::for_each_chord`] gives the same balls and
-    /// chords as this tree's, from a walk of the few gathered.
-    pub fn gather_in_cone(&self, cone: &Cone) -> BallTree {
-        let mut picked: Vec<u32> = Vec::new();
+    /// The hierarchy of the balls some ray of `cone` may pass through (a superset of the balls
+    /// any ray the cone [holds](Cone::holds) meets), front to back along the cone and at most
+    /// about `most` of them, reporting them by their indices in this tree. For a held ray, up
+    /// to [`Gathered::reach`] its [`BallTree::for_each_chord`] gives the same balls and chords
+    /// as this tree's, from a walk of the few gathered; beyond, this tree must be asked.
+    ///
+    /// Where more than `most` balls may be met, the first `most` by depth along the axis are
+    /// kept (those of the same depth as the first left out are left out too): every ball left
+    /// out begins deeper than the depth D of that first one, so a held ray, whose points at t
+    /// lie at most spread + t|v| deep, meets none of them before t = (D − spread)/|v|. That is
+    /// shrunk by a band of 10⁻⁹ (|D| + spread + the apex's magnitude), over 10⁶ times the
+    /// rounding of the depths compared (a subtraction, a dot product and a difference, a few
+    /// ulps of those magnitudes each) and of the leaves' test's slack, plus 10⁻⁶ of the largest
+    /// radius, ten times the leaves' test's enlargement of a ball.
+    pub fn gather_in_cone(&self, cone: &Cone, most: usize) -> Gathered {
+        let mut picked: Vec<(f64, u32)> = Vec::new();
         if !self.nodes.is_empty() {
             let mut stack = [0u32; STACK];
             let mut top = 1;
@@ -216,7 +226,10 @@ impl BallTree {
                 }
                 if node.count > 0 {
                     let r = node.first..node.first + node.count;
-                    picked.extend(r.filter(|&p| cone.may_meet(&self.balls[p as usize])));
+                    picked.extend(
+                        r.filter(|&p| cone.may_meet(&self.balls[p as usize]))
+                            .map(|p| (cone.depth(&self.balls[p as usize]), p)),
+                    );
                 } else {
                     stack[top] = node.first;
                     stack[top + 1] = node.first + 1;
@@ -226,15 +239,29 @@ impl BallTree {
         }
         // Front to back along the cone (a leaf keeps this order), so that a ray's chords come
         // out nearly sorted by where they start.
-        let depth = |p: u32| cone.depth(&self.balls[p as usize]);
-        picked.sort_by(|&a, &b| depth(a).total_cmp(&depth(b)).then(a.cmp(&b)));
-        let balls: Vec<Ball> = picked.iter().map(|&p| self.balls[p as usize]).collect();
-        let leaf = if balls.len() <= FLAT { FLAT } else { LEAF };
-        let mut sub = BallTree::with_leaves(&balls, leaf);
-        for i in &mut sub.index {
-            *i = self.index[picked[*i as usize] as usize];
+        picked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut complete_to = f64::INFINITY;
+        if picked.len() > most {
+            let deepest = picked[most].0;
+            let largest = picked
+                .iter()
+                .map(|&(_, p)| self.balls[p as usize].radius)
+                .fold(0.0, f64::max);
+            let band = 1e-9 * (deepest.abs() + cone.spread() + cone.apex().abs().max_element())
+                + 1e-6 * largest;
+            picked.retain(|&(d, _)| d < deepest);
+            complete_to = deepest - band;
         }
-        sub
+        let balls: Vec<Ball> = picked
+            .iter()
+            .map(|&(_, p)| self.balls[p as usize])
+            .collect();
+        let leaf = if balls.len() <= FLAT { FLAT } else { LEAF };
+        let mut tree = BallTree::with_leaves(&balls, leaf);
+        for i in &mut tree.index {
+            *i = self.index[picked[*i as usize].1 as usize];
+        }
+        Gathered { tree, complete_to }
     }
 
     /// Calls `f(i)` for every ball `i` that holds `x`.
@@ -274,6 +301,28 @@ fn chord_in(ball: &Ball, ray: &Ray, range: Interval) -> Option<Interval> {
         let chord = Interval::new(t0, t1).ok()?.intersection(range);
         (!chord.is_empty()).then_some(chord)
     })
+}
+
+/// The balls a bundle of rays may meet, up to a depth: see [`BallTree::gather_in_cone`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gathered {
+    /// Their hierarchy.
+    pub tree: BallTree,
+    /// The depth along the cone's axis up to which every ball its rays may meet is gathered
+    /// (∞ when all are).
+    complete_to: f64,
+}
+
+impl Gathered {
+    /// The ray parameter up to which `ray`, which `cone` (the cone gathered for) holds, meets
+    /// no ball that was left out: ∞ when none was.
+    pub fn reach(&self, cone: &Cone, ray: &Ray) -> f64 {
+        if self.complete_to == f64::INFINITY {
+            return f64::INFINITY;
+        }
+        // Rounded down by far more than the subtraction's and the division's rounding.
+        (self.complete_to - cone.spread()) / ray.dir.length() * (1.0 - 1e-12)
+    }
 }
 
 /// The test at inner nodes and leaves' parents: whether a ray may pass through a ball within a
@@ -439,7 +488,7 @@ mod tests {
                     dir(1.0, 1.0),
                 ];
                 let cone = Cone::around(eye, forward, &corners).unwrap();
-                let among = tree.gather_in_cone(&cone);
+                let among = tree.gather_in_cone(&cone, usize::MAX).tree;
                 gathered += among.len();
                 total += n;
                 for _ in 0..20 {
@@ -462,6 +511,61 @@ mod tests {
             }
         }
         assert!(gathered * 4 < total, "{gathered} of {total} gathered");
+    }
+
+    /// A cone that gathers only the first few balls by depth: up to its reach, each held ray
+    /// (corners and edges of the bundle too) gets exactly the chords brute force gives there.
+    #[test]
+    fn a_gathering_cut_short_is_complete_up_to_its_reach() {
+        let mut rng = SplitMix64::new(13);
+        let balls = random_balls(2000, 17);
+        let tree = BallTree::new(&balls);
+        let (mut cut, mut compared) = (0, 0);
+        for _ in 0..100 {
+            let eye = DVec3::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0), 40.0);
+            let target = DVec3::new(rng.range(-5.0, 5.0), rng.range(-5.0, 5.0), 0.0);
+            let forward = (target - eye).normalize();
+            let (right, up) = forward.any_orthonormal_pair();
+            let half = rng.range(1e-3, 0.05);
+            let dir = |u: f64, v: f64| (forward + (right * u + up * v) * half).normalize();
+            let corners = [
+                dir(-1.0, -1.0),
+                dir(1.0, -1.0),
+                dir(-1.0, 1.0),
+                dir(1.0, 1.0),
+            ];
+            let cone = Cone::around(eye, forward, &corners).unwrap();
+            let most = 1 + (rng.next_u64() % 12) as usize;
+            let gathered = tree.gather_in_cone(&cone, most);
+            assert!(gathered.tree.len() <= most);
+            for _ in 0..20 {
+                let pick = |rng: &mut SplitMix64| match rng.next_u64() % 3 {
+                    0 => -1.0,
+                    1 => 1.0,
+                    _ => rng.range(-1.0, 1.0),
+                };
+                let ray = Ray::new(eye, dir(pick(&mut rng), pick(&mut rng)));
+                if !cone.holds(&ray) {
+                    continue;
+                }
+                let reach = gathered.reach(&cone, &ray);
+                cut += usize::from(reach.is_finite());
+                let Ok(range) = Interval::new(0.0, reach.max(0.0)) else {
+                    continue;
+                };
+                let mut got = Vec::new();
+                gathered
+                    .tree
+                    .for_each_chord(&ray, range, |i, c| got.push((i, c)));
+                got.sort_by_key(|&(i, _)| i);
+                assert_eq!(got, brute(&balls, &ray, range), "most = {most}");
+                compared += 1;
+            }
+        }
+        assert!(
+            cut > 1000 && compared > 1000,
+            "{cut} cut short of {compared}"
+        );
     }
 
     #[test]

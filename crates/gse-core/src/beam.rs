@@ -95,8 +95,19 @@ impl Cone {
             && angle(self.axis, ray.dir) <= self.half_angle
     }
 
+    /// The apex.
+    pub fn apex(&self) -> DVec3 {
+        self.apex
+    }
+
+    /// How far from the apex the rays may start.
+    pub fn spread(&self) -> f64 {
+        self.spread
+    }
+
     /// How far along the axis from the apex `ball` begins: an order front to back for the
-    /// cone's rays (a heuristic; nothing relies on it for soundness).
+    /// cone's rays (and, with a margin, a bound on where they can first meet it: see
+    /// [`crate::ball_tree::BallTree::gather_in_cone`]).
     pub fn depth(&self, ball: &Ball) -> f64 {
         (ball.centre - self.apex).dot(self.axis) - ball.radius
     }

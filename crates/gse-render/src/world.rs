@@ -4,7 +4,7 @@
 use crate::counters::Counters;
 use crate::solver::{Query, Solver, SolverKind};
 use glam::DVec3;
-use gse_core::ball_tree::BallTree;
+use gse_core::ball_tree::{BallTree, Gathered};
 use gse_core::beam::Cone;
 use gse_core::bounds::merge_sorted;
 use gse_core::scene::{Material, Scene};
@@ -144,7 +144,7 @@ pub struct Scratch {
 #[derive(Debug)]
 struct Focus {
     cone: Cone,
-    among: Vec<Option<BallTree>>,
+    among: Vec<Option<Gathered>>,
 }
 
 /// All objects, and the extent that holds them.
@@ -234,7 +234,7 @@ impl World {
                 among: self
                     .objects
                     .iter()
-                    .map(|o| o.root.gather_in_cone(&cone))
+                    .map(|o| o.root.gather_in_cone(&cone, GATHERED))
                     .collect(),
             }
         }));
@@ -260,13 +260,31 @@ impl World {
         }
         let focus = scratch.focus.iter().position(|f| f.cone.holds(ray));
         for (i, o) in self.objects.iter().enumerate() {
-            let among = focus.and_then(|k| scratch.focus[k].among[i].as_ref());
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });
+            // Where the ray's cone gathered this object's atoms: up to where the gathered
+            // atoms are all it can meet, with them; beyond, with the whole hierarchy.
+            let gathered = focus.and_then(|k| {
+                let f = &scratch.focus[k];
+                f.among[i].as_ref().map(|g| (k, g.reach(&f.cone, ray)))
+            });
             // A compact-support object piece by piece with the atoms that meet each; any
             // other within its region with its whole root function.
-            let found = if o.root.local_chords(ray, limit, among, &mut scratch.chords) {
+            let found = if let Some((k, reach)) = gathered {
+                let (near, far) = split_at(limit, reach);
+                let mut found = None;
+                if !near.is_empty() {
+                    let among = scratch.focus[k].among[i].as_ref().map(|g| &g.tree);
+                    o.root.local_chords(ray, near, among, &mut scratch.chords);
+                    found = trace_pieces(&o.root, i, solver, ray, query, c, scratch);
+                }
+                if found.is_none() && !far.is_empty() {
+                    o.root.local_chords(ray, far, None, &mut scratch.chords);
+                    found = trace_pieces(&o.root, i, solver, ray, query, c, scratch);
+                }
+                found
+            } else if o.root.local_chords(ray, limit, None, &mut scratch.chords) {
                 trace_pieces(&o.root, i, solver, ray, query, c, scratch)
             } else {
                 o.region.clip_into(ray, limit, &mut scratch.segments);
@@ -305,6 +323,26 @@ impl World {
         if n.dot(towards) < 0.0 { -n } else { n }
     }
 }
+
+/// `range` cut at `t`: the part up to `t` and the part from it (the whole range in the second
+/// for a `t` that is not a number, so nothing is ever dropped).
+fn split_at(range: Interval, t: f64) -> (Interval, Interval) {
+    if range.is_empty() || t.is_nan() || t <= range.lo() {
+        (Interval::EMPTY, range)
+    } else if t >= range.hi() {
+        (range, Interval::EMPTY)
+    } else {
+        (
+            Interval::new(range.lo(), t).unwrap_or(range),
+            Interval::new(t, range.hi()).unwrap_or(range),
+        )
+    }
+}
+
+/// About how many of an object's atoms a tile's cone gathers, front to back: as many as one
+/// flat leaf takes (see `gse_core::ball_tree`); a ray that passes them all searches on through
+/// the whole hierarchy.
+const GATHERED: usize = 400;
 
 /// `solver.find`, with the terms its enclosures summed added to the counters.
 fn find_counting_terms(

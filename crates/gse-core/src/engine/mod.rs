@@ -55,7 +55,7 @@ pub(crate) use sum::sum_interval;
 pub use sum::{Term, TermSum};
 
 use crate::BlinnBlobs;
-use crate::ball_tree::BallTree;
+use crate::ball_tree::{BallTree, Gathered};
 use crate::beam::Cone;
 use crate::compact::{CompactBlobs, Falloff};
 use crate::field::{Enclosure, Field};
@@ -192,9 +192,10 @@ impl RootFn {
     }
 
     /// For a root function with [`RootFn::local_chords`], the hierarchy of the atoms some ray
-    /// of `cone` may pass through ([`BallTree::gather_in_cone`]); `None` for any other.
-    pub fn gather_in_cone(&self, cone: &Cone) -> Option<BallTree> {
-        Some(self.local.as_ref()?.gather_in_cone(cone))
+    /// of `cone` may pass through, front to back, about `most` of them
+    /// ([`BallTree::gather_in_cone`]); `None` for any other.
+    pub fn gather_in_cone(&self, cone: &Cone, most: usize) -> Option<Gathered> {
+        Some(self.local.as_ref()?.gather_in_cone(cone, most))
     }
 
     /// This root function with only the terms `active` (ascending indices, as
