@@ -1,7 +1,10 @@
 //! Helpers shared by the workspace-level tests: the bundled scenes and small renders of them,
 //! the independent high-precision truth ([`truth`]), the judge that holds renders to it
-//! ([`judge`]), and POV-Ray's view of a scene's blobs ([`pov`]).
+//! ([`judge`]), POV-Ray's view of a scene's blobs ([`pov`]), and what the benchmarks share
+//! ([`bench`](mod@bench)).
 
+#[path = "bench.rs"]
+pub mod bench;
 #[path = "judge.rs"]
 pub mod judge;
 #[path = "pov.rs"]

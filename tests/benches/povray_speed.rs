@@ -15,31 +15,10 @@
 
 use gse_core::scene::Scene;
 use gse_render::{RenderOptions, Renderer, SolverKind};
+use gse_tests::bench::{cpu_seconds, env_or};
 use gse_tests::pov::{Look, have_povray, pov_source, povray_render};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
-
-/// CPU seconds so far of this process (every thread) and of its finished children.
-fn cpu_seconds() -> (f64, f64) {
-    let stat = std::fs::read_to_string("/proc/self/stat").expect("/proc/self/stat");
-    // Fields after the command name (which is in parentheses and may hold spaces).
-    let rest = &stat[stat.rfind(')').expect("stat format") + 2..];
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|x| x.parse().unwrap_or(0.0))
-        .collect();
-    // utime, stime, cutime, cstime are fields 14–17, here 11–14 (from field 3), in USER_HZ
-    // ticks, which Linux fixes at 100 a second for /proc.
-    let tick = 0.01;
-    ((f[11] + f[12]) * tick, (f[13] + f[14]) * tick)
-}
-
-fn env_u32(name: &str, default: u32) -> u32 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
 
 /// Renders `scene` at `size`² with shadows; the CPU seconds it took.
 fn gse(scene: &Scene, size: u32, out: &Path) -> f64 {
@@ -62,8 +41,8 @@ fn gse(scene: &Scene, size: u32, out: &Path) -> f64 {
 
 fn main() {
     // `cargo bench` passes `--bench`; nothing else is taken.
-    let size = env_u32("GSE_BENCH_SIZE", 512);
-    let rounds = env_u32("GSE_BENCH_ROUNDS", 5).max(1);
+    let size = env_or::<u32>("GSE_BENCH_SIZE", 512);
+    let rounds = env_or::<u32>("GSE_BENCH_ROUNDS", 5).max(1);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let molecules = root.join("../crates/gse-core/tests/molecules");
     let out = root.join("../target/povray-speed");
@@ -94,7 +73,7 @@ fn main() {
         eprintln!("round {round}/{rounds} done");
     }
     // Once: until Blinn's far tails are bounded per cluster, every enclosure visits every atom.
-    if env_u32("GSE_BENCH_BLINN", 1) != 0 {
+    if env_or::<u32>("GSE_BENCH_BLINN", 1) != 0 {
         t_blinn = t_blinn.min(gse(&blinn, size, &out.join("1hvr-gse-blinn.png")));
     }
     println!("1HVR, 1,560 atoms, {size}x{size}, shadows (CPU s, fastest of {rounds}; Blinn once):");

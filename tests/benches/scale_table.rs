@@ -13,22 +13,12 @@ use gse_core::rng::SplitMix64;
 use gse_core::scene::{Camera, Scene};
 use gse_core::{AnyField, BlobAtom, PovBlob};
 use gse_render::{RenderOptions, Renderer, SolverKind};
+use gse_tests::bench::{cpu_seconds, env_or};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 const DENSITY: f64 = 0.05;
 const RADIUS: f64 = 3.4;
-
-/// CPU seconds so far of this process, every thread (utime + stime, in Linux's 100 Hz ticks).
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").expect("/proc/self/stat");
-    let rest = &stat[stat.rfind(')').expect("stat format") + 2..];
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|x| x.parse().unwrap_or(0.0))
-        .collect();
-    (f[11] + f[12]) * 0.01
-}
 
 /// The resident set, bytes.
 fn resident() -> f64 {
@@ -38,13 +28,6 @@ fn resident() -> f64 {
         .find_map(|l| l.strip_prefix("VmRSS:"))
         .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
         .map_or(0.0, |kb| kb * 1024.0)
-}
-
-fn env_usize(name: &str, default: usize) -> usize {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
 }
 
 /// A scene of `n` random blob atoms in a box of `n / DENSITY` volume, framed obliquely.
@@ -72,8 +55,8 @@ fn scene(template: &Scene, n: usize) -> Scene {
 }
 
 fn main() {
-    let size = env_usize("GSE_BENCH_SIZE", 256) as u32;
-    let most = env_usize("GSE_BENCH_MAX", 1_000_000);
+    let size = env_or::<usize>("GSE_BENCH_SIZE", 256) as u32;
+    let most = env_or::<usize>("GSE_BENCH_MAX", 1_000_000);
     let template = Scene::parse(
         "[camera]\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]\n\
          [[blob]]\nthreshold = 0.6\natoms = [ { centre = [0.0, 0.0, 0.0], radius = 3.4, strength = 1.0 } ]\n\
@@ -104,14 +87,14 @@ fn main() {
             threads: None,
             work_cap: RenderOptions::DEFAULT_WORK_CAP,
         };
-        let start = cpu_seconds();
+        let start = cpu_seconds().0;
         let renderer = Renderer::new(&scene, options);
         let memory = (resident() - before) / n as f64;
-        let setup = cpu_seconds() - start;
+        let setup = cpu_seconds().0 - start;
         let (fb, stats) = renderer
             .render(&|_, _| {}, &AtomicBool::new(false))
             .expect("not cancelled");
-        let cpu = cpu_seconds() - start;
+        let cpu = cpu_seconds().0 - start;
         gse_render::output::write_png(&fb, &out.join(format!("blob-{n}.png"))).expect("PNG");
         println!(
             "{n:>9} {cpu:>8.2} {setup:>8.2} {:>9.2} {:>10.1} {:>9} {memory:>12.0}",
