@@ -285,3 +285,38 @@ fn orthographic_views_match_the_reference() {
     }
     assert_eq!(failures.len(), 0, "{failures:#?}");
 }
+
+/// A model bounded by the octree's cells (`cell_bounds`: 96 of random1000's points, with a
+/// larger d so that its blobs show at 48 px): the interval solver, which searches only the
+/// kept cells' balls, against the reference, which searches the whole ray inside the world's
+/// extent with F's generic enclosure: independent of the bounds and of the engine.
+#[test]
+fn a_model_bounded_by_cells_matches_the_reference() {
+    use gse_core::{AnyField, Field, GseModel};
+    let (_, mut scene) = bundled_scenes()
+        .into_iter()
+        .find(|(name, _)| name == "random1000")
+        .expect("random1000.toml");
+    let AnyField::Gse(m) = &scene.objects[0].field else {
+        panic!("random1000 is a GSE model");
+    };
+    let model = GseModel::new(m.points()[..96].to_vec(), 0.25, m.shape(), m.bump()).unwrap();
+    let bounds = model.bounds().expect("bounded");
+    assert!(
+        bounds.outer().is_some() && bounds.balls().len() > 96,
+        "the model is bounded by cells"
+    );
+    scene.objects[0].field = AnyField::Gse(model);
+    let start = std::time::Instant::now();
+    let reference = render(&scene, small(&scene, 48, SolverKind::Reference, false)).hit_mask();
+    let interval = render(&scene, small(&scene, 48, SolverKind::Interval, false)).hit_mask();
+    let wrong = mismatches(&interval, &reference);
+    let hits = reference.iter().filter(|h| **h).count();
+    println!(
+        "cells {} px {hits} hits   interval {wrong} wrong ({:.1} s)",
+        reference.len(),
+        start.elapsed().as_secs_f64()
+    );
+    assert!(hits > 20, "the blobs are in view: {hits} hits");
+    assert_eq!(wrong, 0, "pixels that differ from the reference");
+}

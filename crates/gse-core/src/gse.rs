@@ -193,7 +193,9 @@ impl Field for GseModel {
     /// With every weight ≥ 0 and no bumps, the weighted average of the distances lies between
     /// the least and the greatest d_i over the points of positive weight, so the surface lies in
     /// the union of the balls B(p_i, d) of those points (SPEC §1); for `inverse-power` models
-    /// those balls are shrunk further by `tight_balls`. Otherwise a far-field ball.
+    /// those balls are shrunk further by `tight_balls`. With negative weights, an
+    /// `inverse-power` model of many points gets the cells of `cell_bounds`, one of a few
+    /// points the shells of `shells`; otherwise a far-field ball.
     fn bounds(&self) -> Option<Bounds> {
         let pts = self.points();
         if self.weights_never_flip() {
@@ -209,6 +211,14 @@ impl Field for GseModel {
                 })
                 .collect();
             return Some(Bounds::new(balls));
+        }
+        // With negative weights, the octree's cells where an `inverse-power` model has a
+        // shape for them, else the shells, else the far-field ball.
+        let cells = crate::engine::inverse_power_sum(self)
+            .zip(far_field_ball(self))
+            .and_then(|(g, far)| crate::cell_bounds::cell_bounds(&g, far));
+        if cells.is_some() {
+            return cells;
         }
         crate::shells::shell_bounds(self).or_else(|| self.far_field_bounds())
     }

@@ -32,6 +32,7 @@ pub mod ball_tree;
 pub mod beam;
 mod blinn;
 pub mod bounds;
+mod cell_bounds;
 mod compact;
 pub mod distance;
 pub mod engine;

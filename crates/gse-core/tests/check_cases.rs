@@ -409,3 +409,107 @@ fn the_default_scene_gets_shell_bounds_inside_its_far_field_ball() {
         "{bounds:?}"
     );
 }
+
+/// Models for the cell bounds: 64 to 120 points scattered through a box, a fifth to a third of
+/// them negative, blobs from a tenth to a third of the box across.
+fn scattered_mixed() -> impl Strategy<Value = GseModel> {
+    (
+        64usize..120,
+        0u64..10_000,
+        0.12..0.3f64,
+        1.0..3.0f64,
+        -0.5..-0.2f64,
+    )
+        .prop_filter_map("degenerate model", |(n, seed, d, k, least)| {
+            let mut rng = gse_core::rng::SplitMix64::new(seed);
+            let pts = (0..n)
+                .map(|_| {
+                    let p = DVec3::new(
+                        rng.range(-1.5, 1.5),
+                        rng.range(-1.5, 1.5),
+                        rng.range(-1.5, 1.5),
+                    );
+                    GravityPoint::new(p, rng.range(least, 1.0)).ok()
+                })
+                .collect::<Option<Vec<_>>>()?;
+            let shape = ShapeFn::new(ShapeFamily::InversePower, k).ok()?;
+            GseModel::new(pts, d, shape, BumpFn::None).ok()
+        })
+}
+
+/// Whether some ball of `bounds`, grown by 10⁻⁶ of its radius, holds `x`.
+fn near_bounds(bounds: &gse_core::Bounds, x: DVec3) -> bool {
+    bounds
+        .balls()
+        .iter()
+        .any(|b| (x - b.centre).length() <= b.radius * (1.0 + 1e-6))
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 10, failure_persistence: None, ..Config::default() })]
+
+    /// The cell bounds of a model of many mixed weights hold its surface: every root found
+    /// along rays through the positive points (a certified sign change, bisected to 10⁻⁹ d)
+    /// lies in a kept cell's ball; and just outside each kept ball, where a cell wrongly
+    /// cleared would show first, F's enclosure never holds 0.
+    #[test]
+    fn no_surface_lies_outside_the_cell_bounds(model in scattered_mixed(), seed in 0u64..1000) {
+        let bounds = model.bounds().expect("bounded");
+        let outer = bounds.outer().expect("cells lie inside the far-field ball");
+        // Cells, not shells: more balls than points.
+        prop_assert!(bounds.balls().len() > model.points().len());
+        let mut rng = gse_core::rng::SplitMix64::new(seed);
+        let d = model.size();
+        let f_at = |x: DVec3| model.value_enclosure(&gse_core::Ray::new(x, DVec3::X), 0.0);
+        let sign = |x: DVec3| {
+            let f = f_at(x);
+            if f.is_empty() || f.contains(0.0) { 0 } else if f.lo() > 0.0 { 1 } else { -1 }
+        };
+        let mut roots = 0;
+        let positive: Vec<DVec3> = model.points().iter().filter(|p| p.weight() > 0.0).map(|p| p.position()).collect();
+        for r in 0..12 {
+            let p = positive[r % positive.len()];
+            let dir = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+                .normalize_or(DVec3::X);
+            // Through the blob, off its centre.
+            let miss = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)) * 0.02 * d;
+            let at = |t: f64| p + miss + dir * t;
+            let steps = 200;
+            let t_at = |i: usize| -2.0 * d + 4.0 * d * i as f64 / steps as f64;
+            let mut last = (t_at(0), sign(at(t_at(0))));
+            for i in 1..=steps {
+                let t = t_at(i);
+                let s = sign(at(t));
+                if s != 0 && last.1 != 0 && s != last.1 {
+                    let (mut a, mut b, sa) = (last.0, t, last.1);
+                    while b - a > 1e-9 * d {
+                        let m = 0.5 * (a + b);
+                        match sign(at(m)) {
+                            0 => break,
+                            x if x == sa => a = m,
+                            _ => b = m,
+                        }
+                    }
+                    let x = at(0.5 * (a + b));
+                    roots += 1;
+                    prop_assert!(near_bounds(&bounds, x), "a root at {x} outside the cell bounds");
+                }
+                if s != 0 {
+                    last = (t, s);
+                }
+            }
+        }
+        prop_assert!(roots > 0, "the rays found no surface");
+        for i in 0..800 {
+            let b = bounds.balls()[i % bounds.balls().len()];
+            let dir = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0))
+                .normalize_or(DVec3::X);
+            let x = b.centre + dir * b.radius * (1.0 + 1e-3 * rng.next_f64() + 1e-6);
+            if bounds.contains(x) || near_bounds(&bounds, x) || !outer.contains(x) {
+                continue;
+            }
+            let f = f_at(x);
+            prop_assert!(!f.is_empty() && !f.contains(0.0), "F({x}) ∈ {f} outside the cell bounds");
+        }
+    }
+}

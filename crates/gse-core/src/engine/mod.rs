@@ -284,7 +284,10 @@ impl RootFn {
 
     /// S and dS/dt at `t` (plain f64: what refinement steps on).
     pub fn along(&self, ray: &Ray, t: f64) -> (f64, f64) {
-        on_term_sum!(&self.kind, s => s.value_along(ray, t),
+        on_term_sum!(&self.kind, s => simd::widest(
+                #[inline(always)]
+                || s.value_along(ray, t),
+            ),
             Kind::Gse(s) => s.value_along(ray, t),
             Kind::Field(f) | Kind::Reference(f) => f.value_along(ray, t),
         )

@@ -69,6 +69,18 @@ pub trait TermShape: Clone + Debug + PartialEq + Send + Sync {
     /// The ranges of h and h' over [lo, hi], rounded outward.
     fn ranges(&self, p: Self::Param, lo: f64, hi: f64) -> (Span, Span);
 
+    /// [`TermShape::at`] for [`LANES`] terms at once (refinement's values). The default goes
+    /// lane by lane; a shape whose values need no branch overrides it so that the lanes
+    /// vectorise.
+    #[inline(always)]
+    fn at_lanes(&self, p: &[Self::Param; LANES], s: &Lanes) -> (Lanes, Lanes) {
+        let (mut h, mut dh) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            (h[l], dh[l]) = self.at(p[l], s[l]);
+        }
+        (h, dh)
+    }
+
     /// [`TermShape::ranges`] for [`LANES`] terms at once, the same bits lane by lane. The
     /// default goes lane by lane; a shape whose ranges can be computed without branches
     /// overrides it so that the lanes vectorise (the engine's tests hold each override equal

@@ -190,6 +190,18 @@ impl InversePower {
         (p * (s - 1.0), self.dh_from(q, s))
     }
 
+    /// [`TermShape::at`] over lanes, with the powers (s^-k, s^(−k−1)) from 1/s by `pow`.
+    #[inline(always)]
+    fn at_lanes_with(&self, s: &Lanes, pow: impl Fn(f64) -> (f64, f64)) -> (Lanes, Lanes) {
+        let (mut h, mut dh) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            let (p, q) = pow(1.0 / s[l]);
+            h[l] = p * (s[l] - 1.0);
+            dh[l] = q * ((1.0 - self.k) * s[l] + self.k);
+        }
+        (h, dh)
+    }
+
     /// [`TermShape::ranges`] over lanes, with the powers (s^-k, s^(−k−1)) from 1/s by `pow`.
     /// Written as short loops, one step each (h and h' at the ends, then the hull), which the
     /// compiler unrolls and vectorises; one loop around all of it stayed scalar.
@@ -286,6 +298,35 @@ impl TermShape for InversePower {
             (self.down(h_min, 0.0), self.up(h_max, 0.0)),
             (self.down(d_min, abs_min), self.up(d_max, abs)),
         )
+    }
+
+    /// With an integer k ≤ 4, as [`TermShape::ranges_lanes`]: the power chosen once, each
+    /// lane [`TermShape::at`]'s code without its branch for s = 0 (where 1/s = ∞ gives the
+    /// same h = −∞, h' = +∞).
+    #[inline(always)]
+    fn at_lanes(&self, _: &[(); LANES], s: &Lanes) -> (Lanes, Lanes) {
+        match self.k_int {
+            Some(1) => self.at_lanes_with(s, |r| (r, r * r)),
+            Some(2) => self.at_lanes_with(s, |r| {
+                let r2 = r * r;
+                (r2, r2 * r)
+            }),
+            Some(3) => self.at_lanes_with(s, |r| {
+                let r2 = r * r;
+                (r2 * r, r2 * r2)
+            }),
+            Some(4) => self.at_lanes_with(s, |r| {
+                let r4 = (r * r) * (r * r);
+                (r4, r4 * r)
+            }),
+            _ => {
+                let (mut h, mut dh) = ([0.0; LANES], [0.0; LANES]);
+                for l in 0..LANES {
+                    (h[l], dh[l]) = self.at((), s[l]);
+                }
+                (h, dh)
+            }
+        }
     }
 
     /// With an integer k ≤ 4, the power is chosen once for all lanes, and each lane's code

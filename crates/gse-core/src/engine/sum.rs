@@ -413,11 +413,16 @@ impl<S: TermShape> TermSum<S> {
     /// World distance bounds [lo, hi] (lo ≥ 0) as the argument's bounds in units.
     #[inline(always)]
     fn in_units(&self, i: usize, lo: f64, hi: f64) -> Span {
+        Self::units(self.inv_unit[i], lo, hi)
+    }
+
+    /// [`TermSum::in_units`] for the unit whose rounded inverse is `inv`.
+    #[inline(always)]
+    fn units(inv: f64, lo: f64, hi: f64) -> Span {
         let (lo, hi) = match S::ARG {
             Arg::Distance => (lo, hi),
             Arg::SquaredDistance => (widen(lo * lo, false).max(0.0), widen(hi * hi, true)),
         };
-        let inv = self.inv_unit[i];
         let (lo, hi) = (lo * inv, hi * inv);
         (
             (lo - Self::UNIT_ERR * lo).max(0.0),
@@ -931,6 +936,9 @@ impl<S: TermShape> TermSum<S> {
     /// that [`TermSum::value`], which drops the derivative, does not compute it.
     #[inline(always)]
     pub fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        if !S::COMPLEMENT {
+            return self.value_along_lanes(ray, t);
+        }
         let x = ray.at(t);
         let (mut f, mut df) = (0.0, 0.0);
         let mut held: Option<(usize, f64, f64, f64)> = None;
@@ -956,6 +964,43 @@ impl<S: TermShape> TermSum<S> {
             }
             None => (f + self.offset, df),
         }
+    }
+
+    /// [`TermSum::value_along`] without a complement, [`LANES`] terms at a time into as many
+    /// running sums (the same terms as the one-term loop, summed in another order).
+    #[inline(always)]
+    fn value_along_lanes(&self, ray: &Ray, t: f64) -> (f64, f64) {
+        let (x, v) = (ray.at(t), ray.dir);
+        let (mut f, mut df) = ([0.0; LANES], [0.0; LANES]);
+        for base in (0..self.n).step_by(LANES) {
+            let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
+            let (xs, ys, zs) = (chunk(&self.xs), chunk(&self.ys), chunk(&self.zs));
+            let (inv, ws) = (chunk(&self.inv_unit), chunk(&self.weights));
+            let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
+            let (mut s, mut ds) = ([0.0; LANES], [0.0; LANES]);
+            for l in 0..LANES {
+                let (rx, ry, rz) = (x.x - xs[l], x.y - ys[l], x.z - zs[l]);
+                let rv = rx * v.x + ry * v.y + rz * v.z;
+                let rr = rx * rx + ry * ry + rz * rz;
+                // As `point`: the argument, and its slope r·v times the gradient factor.
+                (s[l], ds[l]) = match S::ARG {
+                    Arg::Distance => {
+                        let u = rr.sqrt();
+                        (u * inv[l], rv * (inv[l] / u))
+                    }
+                    Arg::SquaredDistance => (rr * inv[l], rv * (2.0 * inv[l])),
+                };
+            }
+            let (h, dh) = self.shape.at_lanes(&ps, &s);
+            // The padding lanes count for nothing (added as 0, not weighted by 0: their h may
+            // be infinite).
+            let live = self.n - base;
+            for l in 0..LANES {
+                f[l] += select(l < live, ws[l] * h[l], 0.0);
+                df[l] += select(l < live, ws[l] * dh[l] * ds[l], 0.0);
+            }
+        }
+        (f.iter().sum::<f64>() + self.offset, df.iter().sum())
     }
 
     /// The sum at `x` (plain f64).
@@ -1022,7 +1067,47 @@ impl<S: TermShape> PointValues for TermSum<S> {
     #[inline(always)]
     fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N] {
         let points = RayPoints::new(ray, ts);
+        if !S::COMPLEMENT {
+            return std::array::from_fn(|j| self.value_lanes(&points, j));
+        }
         self.values_from(|i| self.point_args(i, &points))
+    }
+}
+
+impl<S: TermShape> TermSum<S> {
+    /// The value's enclosure at point `j` of `points` without a complement, [`LANES`] terms at
+    /// a time: each lane's argument bounds are [`TermSum::point_args`]'s operations, its
+    /// range [`TermSum::chunk_ranges`]' (the bounds the segment enclosures use, at a point),
+    /// summed into per-lane running sums (any order: the rounding bound holds for all).
+    #[inline(always)]
+    fn value_lanes<const N: usize>(&self, points: &RayPoints<N>, j: usize) -> Interval {
+        let (x, mag) = (points.x[j], points.mag[j]);
+        let mut f = LaneAcc::default();
+        for base in (0..self.n).step_by(LANES) {
+            let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
+            let (xs, ys, zs) = (chunk(&self.xs), chunk(&self.ys), chunk(&self.zs));
+            let (inv, ws) = (chunk(&self.inv_unit), chunk(&self.weights));
+            let mut args = ArgLanes::default();
+            for l in 0..LANES {
+                let (rx, ry, rz) = (x.x - xs[l], x.y - ys[l], x.z - zs[l]);
+                let d = (rx * rx + ry * ry + rz * rz).sqrt();
+                let err = 2.0 * U * mag + 8.0 * U * d + ETA;
+                (args.lo[l], args.hi[l]) = Self::units(inv[l], (d - err).max(0.0), d + err);
+            }
+            let r = self.chunk_ranges(base / LANES, &args);
+            let v = LaneSpan {
+                lo: std::array::from_fn(|l| {
+                    select(ws[l] >= 0.0, ws[l] * r.h_lo[l], ws[l] * r.h_hi[l])
+                }),
+                hi: std::array::from_fn(|l| {
+                    select(ws[l] >= 0.0, ws[l] * r.h_hi[l], ws[l] * r.h_lo[l])
+                }),
+            };
+            f.add(&v, self.n - base);
+        }
+        let mut f = f.total();
+        f.add((self.offset, self.offset));
+        f.interval(self.len() + 1)
     }
 }
 
@@ -1156,6 +1241,14 @@ impl TermSum<super::InversePower> {
     /// The model's size d (every term's unit).
     pub(crate) fn size(&self) -> f64 {
         1.0 / self.inv_unit[0]
+    }
+
+    /// Term `i`'s w_i·h over the axis-aligned box [lo, hi], each bound one rounded product of
+    /// outward-rounded ranges: summed with [`sum_interval`] over the terms it counts, whose
+    /// widening holds those products' roundings (module docs).
+    pub(crate) fn cell_term(&self, i: usize, lo: DVec3, hi: DVec3) -> Span {
+        let (a, b) = self.cell_arg(i, lo, hi);
+        scaled(self.weights[i], self.value_range(i, a, b))
     }
 
     /// h at a world distance `u`: h(u / d).

@@ -1,0 +1,262 @@
+//! Bounds for `inverse-power` models without bumps that have negative weights, from an octree
+//! of cells, each either proven free of surface or kept.
+//!
+//! Such a model's only general bound is its far-field ball ([`crate::far_field_ball`]), or the
+//! shells of [`crate::shells`] when one point outweighs every negative term. Neither fits a
+//! model whose surface is many small blobs scattered through the ball (`random1000`: 1,000
+//! points, a fifth of them negative, each blob a hundredth of the ball across): every ray
+//! through the ball is searched end to end.
+//!
+//! **The proof.** The root function G = Σ φ_i h(d_i/d) (see [`crate::engine::InversePower`]) is
+//! enclosed over an axis-aligned cell from each term's range over the cell's distance range
+//! ([`TermSum::cell_term`], rounded outward; summed with the engine's bound of the sum's
+//! rounding). Where the enclosure excludes 0, the cell holds no surface. Starting from the cube
+//! around the far-field ball (outside which G ≠ 0), every cell whose enclosure holds 0 is split
+//! into eight, down to cells 1/16 to 1/2 of d across (finer for more points); the cells left are the bound, each as the ball
+//! around it (its half-diagonal grown by 10⁻¹² relative plus 10⁻¹⁵ of its coordinates, more
+//! than the roundings of its centre and diagonal). The surface lies in their union, inside the
+//! far-field ball.
+//!
+//! **Speed.** A term's range over a cell holds its range over every cell inside it, so a term
+//! whose range over a cell is already narrow (below [`FREEZE`] of the model's scale, shared out
+//! over the terms, and while all that a cell has frozen stays below [`SHARE`] of its value's
+//! distance from 0) is *frozen*: its range is added once to an interval the cell hands to its
+//! children, and it is not evaluated again beneath it. Deep cells then evaluate only the few
+//! points near them. The frozen ranges are sound over the children (each holds the term over a
+//! larger cell), so only the enclosure's width, never its soundness, depends on the share. The
+//! work is capped ([`WORK`] term evaluations, or 5,000 a point: past it, every cell still holding 0 is kept as it
+//! is, which is sound, only looser), and so is the number of cells ([`CELLS`], or 160 a point:
+//! a surface that needs more at the leaf size is bounded by cells twice as wide).
+
+use crate::bounds::{Ball, Bounds};
+use crate::engine::{InversePower, Span, TermSum, sum_interval};
+use glam::DVec3;
+use gse_interval::Interval;
+
+type PowerSum = TermSum<InversePower>;
+
+/// Models of fewer weighted points keep the shells or the far-field ball: their enclosures are
+/// so cheap that clipping rays to many cells would cost more than it saves (measured on
+/// `default.toml`, 6 points: 0.18 s with shells, 0.29–0.46 s with cells).
+pub(crate) const CELLS_FROM: usize = 64;
+
+/// The frozen terms' ranges may add up to this fraction of Σ|φ_i|·h(s*) in width.
+const FREEZE: f64 = 0.2;
+/// The frozen terms' width may reach this share of the distance from 0 of the value of the
+/// cell they freeze in.
+const SHARE: f64 = 1.0;
+/// The most term evaluations in all, at least (about half a second), and per point.
+const WORK: usize = 20_000_000;
+const WORK_PER_POINT: usize = 5_000;
+/// The most cells kept, at least, and per point: a model whose surface needs more at its leaf
+/// size is bounded by cells twice as wide (or, past the far-field ball's size, not by cells).
+/// Each costs about 100 bytes with its hierarchy.
+const CELLS: usize = 300_000;
+const CELLS_PER_POINT: usize = 160;
+
+/// How many d across the deepest cells are, for a model of `n` weighted points: finer the more
+/// points each enclosure sums (and so the dearer each searched ray), 2/√n between 1/16 and 1/2
+/// (`random1000`'s 1,000 points: 1/16, where its blobs are about 1/6 d across).
+fn leaf_size(n: usize) -> f64 {
+    (2.0 / (n as f64).sqrt()).clamp(1.0 / 16.0, 0.5)
+}
+
+/// The bounds of the module docs for the model whose root function is `g`, inside `far` (the
+/// far-field ball); `None` for a model of fewer than [`CELLS_FROM`] points, when no cell holds
+/// surface, or when even cells as wide as the ball would be too many.
+pub(crate) fn cell_bounds(g: &PowerSum, far: Ball) -> Option<Bounds> {
+    let n = g.len();
+    if n < CELLS_FROM || !far.radius.is_finite() {
+        return None;
+    }
+    let peak = g.shape().peak();
+    let scale: f64 = g.points().map(|(_, w)| w.abs()).sum::<f64>() * g.shape().h(peak);
+    let half = DVec3::splat(far.radius * (1.0 + 1e-12));
+    let all: Vec<u32> = (0..n as u32).collect();
+    // A surface too large for the cells at this size is tried again with cells twice as wide.
+    let mut leaf = leaf_size(n) * g.size();
+    while leaf <= far.radius {
+        let mut octree = Octree {
+            g,
+            far,
+            leaf,
+            freeze: if scale.is_finite() {
+                FREEZE * scale / n as f64
+            } else {
+                0.0
+            },
+            work: 0,
+            most: CELLS.max(CELLS_PER_POINT * n),
+            most_work: WORK.max(WORK_PER_POINT * n),
+            cells: Vec::new(),
+        };
+        octree.visit(far.centre - half, far.centre + half, &all, Interval::ZERO);
+        if octree.cells.len() <= octree.most {
+            return (!octree.cells.is_empty()).then(|| Bounds::within(octree.cells, far));
+        }
+        leaf *= 2.0;
+    }
+    None
+}
+
+/// The octree's state while it is built.
+struct Octree<'a> {
+    g: &'a PowerSum,
+    far: Ball,
+    /// Cells this wide (or narrower) are not split.
+    leaf: f64,
+    /// A term whose range over a cell is at most this wide is frozen there.
+    freeze: f64,
+    /// Term evaluations so far.
+    work: usize,
+    /// The most cells kept (see [`CELLS`]).
+    most: usize,
+    /// The most term evaluations (see [`WORK`]).
+    most_work: usize,
+    /// The balls around the cells kept.
+    cells: Vec<Ball>,
+}
+
+impl Octree<'_> {
+    /// The cell [lo, hi] with the terms `active` still evaluated and the frozen terms' sum
+    /// `frozen`: proven free of surface, or kept, or split.
+    fn visit(&mut self, lo: DVec3, hi: DVec3, active: &[u32], frozen: Interval) {
+        // Outside the far-field ball there is no surface.
+        let nearest = self.far.centre.clamp(lo, hi);
+        if (nearest - self.far.centre).length() > self.far.radius * (1.0 + 1e-9) {
+            return;
+        }
+        let ranges: Vec<Span> = active
+            .iter()
+            .map(|&i| self.g.cell_term(i as usize, lo, hi))
+            .collect();
+        self.work += active.len();
+        let (mut sum, mut mag) = ((0.0, 0.0), 0.0);
+        for &(a, b) in &ranges {
+            sum = (sum.0 + a, sum.1 + b);
+            mag += finite_mag(a, b);
+        }
+        let here = sum_interval(sum.0, sum.1, mag, active.len() as f64) + frozen;
+        if !here.contains(0.0) {
+            return;
+        }
+        if self.cells.len() > self.most {
+            // Too many: this size is given up (see `cell_bounds`).
+            return;
+        }
+        let size = hi - lo;
+        if size.max_element() <= self.leaf || self.work >= self.most_work {
+            self.keep(lo, hi);
+            return;
+        }
+        // Freeze narrow terms while the frozen width stays below a share of how far the cell's
+        // value is from 0 (the midpoint of its enclosure, a guess): a frozen width the
+        // children's values cannot clear would keep every one of them.
+        let mid = 0.5 * (here.lo().max(-f64::MAX) + here.hi().min(f64::MAX));
+        let mut room = SHARE * mid.abs() - frozen.width();
+        let (mut cold, mut cold_mag, mut cold_n) = ((0.0, 0.0), 0.0, 0);
+        let mut still = Vec::with_capacity(active.len());
+        for (&i, &(a, b)) in active.iter().zip(&ranges) {
+            if b - a <= self.freeze && b - a <= room {
+                room -= b - a;
+                cold = (cold.0 + a, cold.1 + b);
+                cold_mag += finite_mag(a, b);
+                cold_n += 1;
+            } else {
+                still.push(i);
+            }
+        }
+        let cold = sum_interval(cold.0, cold.1, cold_mag, cold_n as f64);
+        let frozen = frozen + cold;
+        let mid = 0.5 * (lo + hi);
+        for octant in 0..8 {
+            let pick = |bit: u32, l: f64, m: f64, h: f64| {
+                if octant & bit == 0 { (l, m) } else { (m, h) }
+            };
+            let (x0, x1) = pick(1, lo.x, mid.x, hi.x);
+            let (y0, y1) = pick(2, lo.y, mid.y, hi.y);
+            let (z0, z1) = pick(4, lo.z, mid.z, hi.z);
+            self.visit(
+                DVec3::new(x0, y0, z0),
+                DVec3::new(x1, y1, z1),
+                &still,
+                frozen,
+            );
+        }
+    }
+
+    /// Keeps the cell [lo, hi] as the ball around it.
+    fn keep(&mut self, lo: DVec3, hi: DVec3) {
+        let centre = 0.5 * (lo + hi);
+        let slack = 1e-15 * (lo.abs().element_sum() + hi.abs().element_sum());
+        self.cells.push(Ball {
+            centre,
+            radius: 0.5 * (hi - lo).length() * (1.0 + 1e-12) + slack,
+        });
+    }
+}
+
+/// The larger finite magnitude of two bounds (infinite bounds carry no rounding error).
+fn finite_mag(a: f64, b: f64) -> f64 {
+    let m = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
+    m(a).max(m(b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// A kept cell's ball holds the cell's eight corners, checked in outward-rounded interval
+    /// arithmetic, for cells from 10⁻⁹ to 1 across at up to 10⁹ from the origin — where the
+    /// rounding of the centre is largest against the cell's size. Without the slack for the
+    /// coordinates, the far, small cells fail.
+    #[test]
+    fn a_kept_ball_holds_its_cell() {
+        let mut rng = SplitMix64::new(7);
+        let far = Ball {
+            centre: DVec3::ZERO,
+            radius: 1.0,
+        };
+        let g = TermSum::new(InversePower::new(2.0), 0.0, []);
+        for _ in 0..2000 {
+            let offset = 10f64.powf(rng.range(-2.0, 9.0));
+            let size = 10f64.powf(rng.range(-9.0, 0.0));
+            let lo = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            ) * offset;
+            let hi = lo + DVec3::new(rng.range(0.5, 1.0), rng.range(0.5, 1.0), 1.0) * size;
+            let mut octree = Octree {
+                g: &g,
+                far,
+                leaf: 0.0,
+                freeze: 0.0,
+                work: 0,
+                most: CELLS,
+                most_work: WORK,
+                cells: Vec::new(),
+            };
+            octree.keep(lo, hi);
+            let b = octree.cells[0];
+            let r2 = Interval::point(b.radius).sqr().lo();
+            for corner in 0..8 {
+                let pick = |bit: u32, l: f64, h: f64| if corner & bit == 0 { l } else { h };
+                let x = [
+                    pick(1, lo.x, hi.x),
+                    pick(2, lo.y, hi.y),
+                    pick(4, lo.z, hi.z),
+                ];
+                let c = b.centre.to_array();
+                let d2 = (0..3)
+                    .map(|k| (Interval::point(x[k]) - Interval::point(c[k])).sqr())
+                    .fold(Interval::ZERO, |s, v| s + v);
+                assert!(
+                    d2.hi() <= r2,
+                    "corner {x:?} of [{lo}, {hi}] outside {b:?}: {d2} > {r2}"
+                );
+            }
+        }
+    }
+}
