@@ -29,7 +29,7 @@
 //! a surface that needs more at the leaf size is bounded by cells twice as wide).
 
 use crate::bounds::{Ball, Bounds};
-use crate::engine::{InversePower, Span, TermSum, sum_interval};
+use crate::engine::{InversePower, Span, TermSum, finite_mag, sum_interval};
 use glam::DVec3;
 use gse_interval::Interval;
 
@@ -194,12 +194,6 @@ impl Octree<'_> {
             radius: 0.5 * (hi - lo).length() * (1.0 + 1e-12) + slack,
         });
     }
-}
-
-/// The larger finite magnitude of two bounds (infinite bounds carry no rounding error).
-fn finite_mag(a: f64, b: f64) -> f64 {
-    let m = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
-    m(a).max(m(b))
 }
 
 #[cfg(test)]

@@ -51,8 +51,8 @@ pub use gse_sum::GseSum;
 pub use shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape};
 pub use shapes::{BlinnTerm, InversePower, Linear, PovBlobTerm, WyvillTerm};
 pub use slab::FrustumSlab;
-pub(crate) use sum::sum_interval;
 pub use sum::{Term, TermSum};
+pub(crate) use sum::{finite_mag, sum_interval};
 
 use crate::BlinnBlobs;
 use crate::ball_tree::{BallTree, Gathered};

@@ -834,17 +834,10 @@ impl<S: TermShape> TermSum<S> {
         skip: Option<usize>,
     ) {
         let base = c * LANES;
-        let lanes = |op: &dyn Fn(usize) -> f64| -> L { std::array::from_fn(op) };
         let ws: L = self.weights[base..base + LANES].try_into().unwrap();
         let (d, nan) = product_lanes(r, chunk);
-        let mut v = LaneSpan {
-            lo: lanes(&|l| select(ws[l] >= 0.0, ws[l] * r.h_lo[l], ws[l] * r.h_hi[l])),
-            hi: lanes(&|l| select(ws[l] >= 0.0, ws[l] * r.h_hi[l], ws[l] * r.h_lo[l])),
-        };
-        let mut d = LaneSpan {
-            lo: lanes(&|l| select(ws[l] >= 0.0, ws[l] * d.lo[l], ws[l] * d.hi[l])),
-            hi: lanes(&|l| select(ws[l] >= 0.0, ws[l] * d.hi[l], ws[l] * d.lo[l])),
-        };
+        let mut v = weighted(&ws, &r.h_lo, &r.h_hi);
+        let mut d = weighted(&ws, &d.lo, &d.hi);
         if nan {
             // A 0 met an ∞: these again, through the scalar special case.
             for l in 0..LANES {
@@ -1095,15 +1088,7 @@ impl<S: TermShape> TermSum<S> {
                 (args.lo[l], args.hi[l]) = Self::units(inv[l], (d - err).max(0.0), d + err);
             }
             let r = self.chunk_ranges(base / LANES, &args);
-            let v = LaneSpan {
-                lo: std::array::from_fn(|l| {
-                    select(ws[l] >= 0.0, ws[l] * r.h_lo[l], ws[l] * r.h_hi[l])
-                }),
-                hi: std::array::from_fn(|l| {
-                    select(ws[l] >= 0.0, ws[l] * r.h_hi[l], ws[l] * r.h_lo[l])
-                }),
-            };
-            f.add(&v, self.n - base);
+            f.add(&weighted(&ws, &r.h_lo, &r.h_hi), self.n - base);
         }
         let mut f = f.total();
         f.add((self.offset, self.offset));
@@ -1230,9 +1215,19 @@ fn scaled(w: f64, (lo, hi): Span) -> Span {
     }
 }
 
+/// Each lane's weight times its range [lo, hi], the bounds swapped for a negative weight (one
+/// rounded product each, inside the sum's widening).
+#[inline(always)]
+fn weighted(ws: &L, lo: &L, hi: &L) -> LaneSpan {
+    LaneSpan {
+        lo: std::array::from_fn(|l| select(ws[l] >= 0.0, ws[l] * lo[l], ws[l] * hi[l])),
+        hi: std::array::from_fn(|l| select(ws[l] >= 0.0, ws[l] * hi[l], ws[l] * lo[l])),
+    }
+}
+
 /// The larger finite magnitude of two bounds (infinite bounds carry no rounding error).
 #[inline(always)]
-fn finite_mag(a: f64, b: f64) -> f64 {
+pub(crate) fn finite_mag(a: f64, b: f64) -> f64 {
     let m = |x: f64| if x.is_finite() { x.abs() } else { 0.0 };
     m(a).max(m(b))
 }
