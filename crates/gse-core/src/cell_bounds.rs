@@ -29,7 +29,8 @@
 //! a surface that needs more at the leaf size is bounded by cells twice as wide).
 
 use crate::bounds::{Ball, Bounds};
-use crate::engine::{InversePower, Span, TermSum, finite_mag, sum_interval};
+use crate::engine::{InversePower, Span, TermSum, finite_mag, inverse_power_sum, sum_interval};
+use crate::model::GseModel;
 use glam::DVec3;
 use gse_interval::Interval;
 
@@ -61,30 +62,38 @@ fn leaf_size(n: usize) -> f64 {
     (2.0 / (n as f64).sqrt()).clamp(1.0 / 16.0, 0.5)
 }
 
-/// The bounds of the module docs for the model whose root function is `g`, inside `far` (the
-/// far-field ball); `None` for a model of fewer than [`CELLS_FROM`] points, when no cell holds
-/// surface, or when even cells as wide as the ball would be too many.
-pub(crate) fn cell_bounds(g: &PowerSum, far: Ball) -> Option<Bounds> {
+/// The bounds of the module docs for `model` (an `inverse-power` model without bumps), inside
+/// its far-field ball; `None` for any other model, one of fewer than [`CELLS_FROM`] weighted
+/// points, when no cell holds surface, or when even cells as wide as the ball would be too
+/// many.
+pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
+    // Counted first: a small model builds neither its sum nor its far-field ball here.
+    if model.points().iter().filter(|p| p.weight() != 0.0).count() < CELLS_FROM {
+        return None;
+    }
+    let g = inverse_power_sum(model)?;
+    let far = crate::far_field_ball(model)?;
     let n = g.len();
-    if n < CELLS_FROM || !far.radius.is_finite() {
+    if !far.radius.is_finite() {
         return None;
     }
     let peak = g.shape().peak();
     let scale: f64 = g.points().map(|(_, w)| w.abs()).sum::<f64>() * g.shape().h(peak);
+    let freeze = if scale.is_finite() {
+        FREEZE * scale / n as f64
+    } else {
+        0.0
+    };
     let half = DVec3::splat(far.radius * (1.0 + 1e-12));
     let all: Vec<u32> = (0..n as u32).collect();
     // A surface too large for the cells at this size is tried again with cells twice as wide.
     let mut leaf = leaf_size(n) * g.size();
     while leaf <= far.radius {
         let mut octree = Octree {
-            g,
+            g: &g,
             far,
             leaf,
-            freeze: if scale.is_finite() {
-                FREEZE * scale / n as f64
-            } else {
-                0.0
-            },
+            freeze,
             work: 0,
             most: CELLS.max(CELLS_PER_POINT * n),
             most_work: WORK.max(WORK_PER_POINT * n),

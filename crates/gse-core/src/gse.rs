@@ -212,15 +212,9 @@ impl Field for GseModel {
                 .collect();
             return Some(Bounds::new(balls));
         }
-        // With negative weights, the octree's cells where an `inverse-power` model has a
-        // shape for them, else the shells, else the far-field ball.
-        let cells = crate::engine::inverse_power_sum(self)
-            .zip(far_field_ball(self))
-            .and_then(|(g, far)| crate::cell_bounds::cell_bounds(&g, far));
-        if cells.is_some() {
-            return cells;
-        }
-        crate::shells::shell_bounds(self).or_else(|| self.far_field_bounds())
+        crate::cell_bounds::cell_bounds(self)
+            .or_else(|| crate::shells::shell_bounds(self))
+            .or_else(|| self.far_field_bounds())
     }
 }
 

@@ -523,7 +523,7 @@ impl<S: TermShape> TermSum<S> {
     pub(super) fn point_args<const N: usize>(&self, i: usize, points: &RayPoints<N>) -> [Span; N] {
         std::array::from_fn(|j| {
             let d = self.offset_of(i, points.x[j]).length();
-            let err = 2.0 * U * points.mag[j] + 8.0 * U * d + ETA;
+            let err = point_err(points.mag[j], d);
             self.in_units(i, (d - err).max(0.0), d + err)
         })
     }
@@ -1084,7 +1084,7 @@ impl<S: TermShape> TermSum<S> {
             for l in 0..LANES {
                 let (rx, ry, rz) = (x.x - xs[l], x.y - ys[l], x.z - zs[l]);
                 let d = (rx * rx + ry * ry + rz * rz).sqrt();
-                let err = 2.0 * U * mag + 8.0 * U * d + ETA;
+                let err = point_err(mag, d);
                 (args.lo[l], args.hi[l]) = Self::units(inv[l], (d - err).max(0.0), d + err);
             }
             let r = self.chunk_ranges(base / LANES, &args);
@@ -1213,6 +1213,13 @@ fn scaled(w: f64, (lo, hi): Span) -> Span {
     } else {
         (w * hi, w * lo)
     }
+}
+
+/// The error bound of a distance `d` from a rounded ray point whose error is bounded by the
+/// magnitudes `mag` (module docs, "the distance from the exact point x(t)").
+#[inline(always)]
+fn point_err(mag: f64, d: f64) -> f64 {
+    2.0 * U * mag + 8.0 * U * d + ETA
 }
 
 /// Each lane's weight times its range [lo, hi], the bounds swapped for a negative weight (one
