@@ -235,27 +235,55 @@ fn two_argument_models_of_many_points_match_the_reference() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// The interval solver against the reference on `scene` at `px` pixels across: no pixel
+/// differs, and the molecule fills a fifth of the view.
+fn molecule_matches_the_reference(name: &str, scene: &gse_core::scene::Scene, px: u32) {
+    let start = std::time::Instant::now();
+    let reference = render(scene, small(scene, px, SolverKind::Reference, false)).hit_mask();
+    let interval = render(scene, small(scene, px, SolverKind::Interval, false)).hit_mask();
+    let wrong = mismatches(&interval, &reference);
+    let hits = reference.iter().filter(|h| **h).count();
+    println!(
+        "{name} {} px {hits} hits   interval {wrong} wrong ({:.1} s)",
+        reference.len(),
+        start.elapsed().as_secs_f64()
+    );
+    assert!(hits > reference.len() / 5, "the molecule fills the view");
+    assert_eq!(wrong, 0, "pixels that differ from the reference");
+}
+
+/// The bundled 1HVR file (1,560 heavy atoms).
+fn molecule_path() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../crates/gse-core/tests/molecules/1hvr.pdb")
+}
+
 /// A real molecule (1HVR, 1,560 atoms as POV-Ray's blob, `gse render`'s camera) at 64 px: the
 /// interval solver — with the atom hierarchies and the tiles' cones that keep only the atoms
 /// each ray may meet — against the reference, which uses neither (F's generic enclosure over
 /// every atom, along the whole ray inside the world's extent).
 #[test]
 fn the_molecule_has_no_holes_at_64_px_against_the_reference() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../crates/gse-core/tests/molecules/1hvr.pdb");
-    let scene = gse_core::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let start = std::time::Instant::now();
-    let reference = render(&scene, small(&scene, 64, SolverKind::Reference, false)).hit_mask();
-    let interval = render(&scene, small(&scene, 64, SolverKind::Interval, false)).hit_mask();
-    let wrong = mismatches(&interval, &reference);
-    let hits = reference.iter().filter(|h| **h).count();
-    println!(
-        "1hvr {} px {hits} hits   interval {wrong} wrong ({:.1} s)",
-        reference.len(),
-        start.elapsed().as_secs_f64()
-    );
-    assert!(hits > reference.len() / 5, "the molecule fills the view");
-    assert_eq!(wrong, 0, "pixels that differ from the reference");
+    let scene = gse_core::scene::Scene::load(&molecule_path()).unwrap_or_else(|e| panic!("{e}"));
+    molecule_matches_the_reference("1hvr", &scene, 64);
+}
+
+/// The same molecule as Blinn's atoms (blobbiness −2.3, threshold 1, the blob version's camera)
+/// at 32 px: the interval solver searches each ray with only the atoms whose cut-off balls it
+/// passes, the others' terms bounded together (`RootFn::left_out`); the reference, with every
+/// atom's term over the whole ray.
+#[test]
+fn the_blinn_molecule_has_no_holes_at_32_px_against_the_reference() {
+    let path = molecule_path();
+    let blob = gse_core::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut scene = gse_core::scene::Scene::parse(
+        "[[blinn]]\npdb = \"1hvr.pdb\"\n",
+        &path.with_file_name("blinn.toml"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    scene.camera = blob.camera;
+    scene.lights = blob.lights;
+    molecule_matches_the_reference("1hvr blinn", &scene, 32);
 }
 
 /// An orthographic camera (parallel rays, tiles culled by a cone with a spread of origins) on a

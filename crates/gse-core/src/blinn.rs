@@ -82,19 +82,44 @@ impl BlinnAtom {
     /// Chooses the cut-off factor c so that the term beyond c R is ≤ `share` · T and r·e^(B r²/R²)
     /// is decreasing beyond it (c² ≥ 1 / (2|B|)), then encloses the tail there.
     fn with_cutoff(mut self, threshold: f64, share: f64) -> BlinnAtom {
+        let cut = self.cut_off(threshold, share);
+        self.threshold = threshold;
+        self.cutoff_sq = cut.radius_sq;
+        self.tail_value = cut.value;
+        self.tail_slope = cut.gradient;
+        self
+    }
+
+    /// Where the term `scale` · e^(B (r²/R² − 1)) falls to `share` · `scale`, and its bounds
+    /// beyond: the cut-off factor c has c² = 1 + ln(share)/B, at least 1 and at least
+    /// 1 / (2|B|), so that r·e^(B r²/R²) — the gradient's length but for constants — is
+    /// decreasing beyond c R. Every bound is rounded up (interval arithmetic).
+    pub fn cut_off(&self, scale: f64, share: f64) -> CutOff {
         let b = self.blobbiness;
         let c2 = cutoff_factor_sq(b, share);
         let c2i = Interval::point(c2);
-        let t = Interval::point(threshold);
-        let tail = t * ((c2i - 1.0) * b).exp();
-        // |D'| ≤ D(cR) · 2|B| c / R · |v| beyond the cut-off (|r'| ≤ |v|).
-        let slope = tail * (-b * 2.0) * c2i.sqrt() / self.radius;
-        self.threshold = threshold;
-        self.cutoff_sq = (c2i * self.radius * self.radius).hi();
-        self.tail_value = tail.hi();
-        self.tail_slope = slope.hi();
-        self
+        let tail = Interval::point(scale) * ((c2i - 1.0) * b).exp();
+        // |∇term| = term · 2|B| r / R², largest at r = c R beyond it: term(cR) · 2|B| c / R.
+        let gradient = tail * (-b * 2.0) * c2i.sqrt() / self.radius;
+        CutOff {
+            radius_sq: (c2i * self.radius * self.radius).hi(),
+            value: tail.hi(),
+            gradient: gradient.hi(),
+        }
     }
+}
+
+/// An atom's cut-off ([`BlinnAtom::cut_off`]): wherever |x − c| ≥ √`radius_sq`, the term is in
+/// [0, `value`] and its gradient at most `gradient` long.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CutOff {
+    /// The cut-off radius squared (absolute, rounded up).
+    pub radius_sq: f64,
+    /// The term's largest value beyond it.
+    pub value: f64,
+    /// The largest length of the term's gradient beyond it (|d term / dt| ≤ this · |v| along
+    /// a ray of direction v).
+    pub gradient: f64,
 }
 
 impl Atom for BlinnAtom {

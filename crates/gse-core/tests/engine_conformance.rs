@@ -17,8 +17,9 @@
 //! 5. the engine is no wider than the generic enclosure of the same root function (F's and c's
 //!    `Dual<Interval>` formulas over the segment, divided): geometric mean ≤ 1.0, worst ≤ 2×,
 //!    printed per family (segments where the generic width is at rounding level are left out);
-//! 6. the compact families' per-ray restriction to the atoms a ray meets holds the whole
-//!    field's reference on every segment it keeps, and the field is T off them.
+//! 6. the per-ray restriction to the atoms a ray meets (the compact families', and Blinn's with
+//!    the bound on what the atoms left out add) holds the whole field's reference on every
+//!    segment it keeps, and off them the field is T (Blinn: within the left-out bound of it).
 
 use glam::DVec3;
 use gse_core::bounds::merge_sorted;
@@ -356,7 +357,8 @@ fn every_kind_holds_the_independent_reference() {
     assert_none_failed(&tally.failures);
 }
 
-/// Compact-support atoms spread thinly, so that a ray meets only a few of them.
+/// Atoms spread thinly, so that a ray meets only a few of them: compact-support ones, and
+/// small Blinn atoms.
 fn sparse_kinds() -> Vec<Kind> {
     let mut rng = SplitMix64::new(21);
     let mut atoms = || -> Vec<(DVec3, f64, f64)> {
@@ -379,7 +381,15 @@ fn sparse_kinds() -> Vec<Kind> {
         .into_iter()
         .map(|(c, r, s)| BlobAtom::new(c, r, s).unwrap())
         .collect();
+    let blinn = atoms()
+        .into_iter()
+        .map(|(c, r, _)| BlinnAtom::new(c, 0.3 * r, -2.3).unwrap())
+        .collect();
     vec![
+        Kind {
+            name: "blinn sparse",
+            field: AnyField::Blinn(BlinnBlobs::new(blinn, 1.0).unwrap()),
+        },
         Kind {
             name: "wyvill sparse",
             field: AnyField::Soft(SoftObjects::new(soft, 0.5).unwrap()),
@@ -391,11 +401,13 @@ fn sparse_kinds() -> Vec<Kind> {
     ]
 }
 
-/// The compact families' per-ray restriction (`RootFn::local_chords`, `restrict_into`): over
-/// every segment it keeps, the root function of only the atoms the ray meets holds the whole
-/// field's reference — segment, point and end values — and outside them the whole field is
-/// its threshold (no atom reaches there). Fails if an atom that reaches a segment is left out
-/// (a support ball shrunk by 1 % is enough).
+/// The per-ray restriction (`RootFn::local_chords`, `restrict_into`): over every segment it
+/// keeps, the root function of only the atoms the ray meets holds the whole field's reference
+/// — segment, point and end values — and outside them the whole field is its threshold (no
+/// compact atom reaches there; Blinn's add at most their left-out bound). Fails if an atom
+/// that reaches a segment is left out (a support ball shrunk by 1 % is enough; a Blinn
+/// cut-off ball by 10 %, as the left-out bound counts every atom), or if the Blinn
+/// restriction drops its left-out bound or that bound's slope.
 #[test]
 fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
     let mut tally = Tally::default();
@@ -412,7 +424,16 @@ fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
         ) {
             continue;
         }
-        let threshold = kind.field.threshold().unwrap();
+        // S with no atom's term: T, or 1 for Blinn's S = F/T; and what the atoms off the
+        // segments may add to it.
+        let (empty, left_out) = match root.left_out() {
+            Some(l) => (1.0, Interval::new(1.0 + l.lo, 1.0 + l.hi).unwrap()),
+            None => {
+                let t = kind.field.threshold().unwrap();
+                (t, Interval::point(t))
+            }
+        };
+        assert!(left_out.contains(empty));
         let mut rng = SplitMix64::new(8);
         let mut local = root.restricted(&[0]);
         for distance in [5.0, 1e6] {
@@ -448,7 +469,7 @@ fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
                     if g[1] - g[0] > 1e-6 * distance {
                         let s = 0.5 * (g[0] + g[1]);
                         let r = reference(&kind.field, &root, &ray, s);
-                        if !r.v.contains(threshold) {
+                        if r.v.intersection(left_out).is_empty() {
                             tally.failures.push(format!(
                                 "{}: S({s}) = {} off the segments, not T",
                                 kind.name, r.v

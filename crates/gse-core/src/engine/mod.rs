@@ -51,7 +51,7 @@ pub use gse_sum::GseSum;
 pub use shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape};
 pub use shapes::{BlinnTerm, InversePower, Linear, PovBlobTerm, WyvillTerm};
 pub use slab::FrustumSlab;
-pub use sum::{Term, TermSum};
+pub use sum::{LeftOut, Term, TermSum};
 pub(crate) use sum::{finite_mag, sum_interval};
 
 use crate::BlinnBlobs;
@@ -71,9 +71,19 @@ pub struct RootFn {
     kind: Kind,
     feature_size: f64,
     centres: Vec<DVec3>,
-    /// For a family whose terms are exactly 0 outside their atoms' balls (Wyvill's, POV-Ray's):
-    /// the hierarchy of those balls, term i's ball i. See [`RootFn::local_chords`].
-    local: Option<BallTree>,
+    /// For a family whose terms are exactly 0 (Wyvill's, POV-Ray's) or bounded and tiny
+    /// (Blinn's) outside their atoms' balls: the hierarchy of those balls, term i's ball i,
+    /// and what the terms of the atoms whose balls a ray misses add. See
+    /// [`RootFn::local_chords`].
+    local: Option<Local>,
+}
+
+/// The atoms' balls a ray search restricts to, and what every atom outside its ball adds.
+#[derive(Clone, Debug, PartialEq)]
+struct Local {
+    tree: BallTree,
+    /// `None` where a term is exactly 0 outside its ball.
+    left_out: Option<LeftOut>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -148,6 +158,7 @@ impl RootFn {
         let local = match (&kind, field) {
             (Kind::Wyvill(_), AnyField::Soft(m)) => Some(support_balls(m.atoms())),
             (Kind::PovBlob(_), AnyField::Blob(m)) => Some(support_balls(m.atoms())),
+            (Kind::Blinn(_), AnyField::Blinn(m)) => blinn_balls(m),
             _ => None,
         };
         RootFn {
@@ -159,17 +170,20 @@ impl RootFn {
     }
 
     /// Which atoms can matter along a ray, and where — for a family whose terms are exactly 0
-    /// outside their atoms' balls: each atom whose ball meets `range`, with its chord cut to
-    /// `range`, into `chords` sorted by where the chords start; `false` (nothing written) for
-    /// any other root function.
+    /// (Wyvill's, POV-Ray's) or bounded (Blinn's) outside their atoms' balls: each atom whose
+    /// ball meets `range`, with its chord cut to `range`, into `chords` sorted by where the
+    /// chords start; `false` (nothing written) for any other root function.
     ///
     /// Sound because the hierarchy reports every ball whose exact chord meets `range`
     /// ([`BallTree::for_each_chord`]): an atom not reported is farther than its radius from
-    /// every point of the ray in `range`, where K(r²/R²) = 0 exactly. So on any part P of
-    /// `range` only the atoms whose chords meet P can matter, and a search of P may
+    /// every point of the ray in `range`, where K(r²/R²) = 0 exactly — or, for Blinn's atoms,
+    /// beyond its cut-off radius for a total share of 10⁻¹² ([`BLINN_LEFT_OUT`]), where its
+    /// term is bounded ([`crate::BlinnAtom::cut_off`]). So on any part P of `range` only the
+    /// atoms whose chords meet P can matter, and a search of P may
     /// [restrict](RootFn::restrict_into) to them — the same function on P, in k terms instead
-    /// of n. The renderer takes a ray through a large molecule that way, a few atoms at a time,
-    /// front to back.
+    /// of n, or for Blinn's within the interval every left-out atom's bounds add up to
+    /// ([`LeftOut`]), which the restricted sum adds to every enclosure. The renderer takes a
+    /// ray through a large molecule that way, a few atoms at a time, front to back.
     ///
     /// With `among`, the hierarchy of the atoms [gathered](RootFn::gather_in_cone) for a cone
     /// that holds `ray`, only those are walked: the same chords, from a far smaller tree.
@@ -185,26 +199,39 @@ impl RootFn {
         };
         chords.clear();
         among
-            .unwrap_or(tree)
+            .unwrap_or(&tree.tree)
             .for_each_chord(ray, range, |i, chord| chords.push((i, chord)));
         sort_chords(chords);
         true
+    }
+
+    /// What the atoms whose balls a ray misses add to S where they are left out
+    /// ([`RootFn::restrict_into`]): `None` where that is exactly 0 (the compact families) or
+    /// nothing is left out.
+    pub fn left_out(&self) -> Option<LeftOut> {
+        self.local.as_ref().and_then(|l| l.left_out)
     }
 
     /// For a root function with [`RootFn::local_chords`], the hierarchy of the atoms some ray
     /// of `cone` may pass through, front to back, about `most` of them
     /// ([`BallTree::gather_in_cone`]); `None` for any other.
     pub fn gather_in_cone(&self, cone: &Cone, most: usize) -> Option<Gathered> {
-        Some(self.local.as_ref()?.gather_in_cone(cone, most))
+        Some(self.local.as_ref()?.tree.gather_in_cone(cone, most))
     }
 
     /// This root function with only the terms `active` (ascending indices, as
     /// the atoms of [`RootFn::local_chords`]), into `out`, whose memory is reused when it holds
-    /// the same family. A root function without per-atom terms is copied whole.
+    /// the same family; with what the others add outside their balls ([`LeftOut`]) where that
+    /// is not 0. A root function without per-atom terms is copied whole.
     pub fn restrict_into(&self, active: &[u32], out: &mut RootFn) {
+        let left_out = self.local.as_ref().and_then(|l| l.left_out);
         match (&self.kind, &mut out.kind) {
             (Kind::Wyvill(s), Kind::Wyvill(o)) => s.restrict_into(active, o),
             (Kind::PovBlob(s), Kind::PovBlob(o)) => s.restrict_into(active, o),
+            (Kind::Blinn(s), Kind::Blinn(o)) => {
+                s.restrict_into(active, o);
+                o.set_left_out(left_out);
+            }
             _ => {
                 *out = self.restricted(active);
                 return;
@@ -219,14 +246,16 @@ impl RootFn {
 
     /// [`RootFn::restrict_into`] a new root function.
     pub fn restricted(&self, active: &[u32]) -> RootFn {
-        fn only<S: TermShape>(s: &TermSum<S>, active: &[u32]) -> TermSum<S> {
-            let mut out = TermSum::new(s.shape().clone(), 0.0, []);
-            s.restrict_into(active, &mut out);
+        fn only<S: TermShape>(s: &TermSum<S>, active: &[u32], l: Option<LeftOut>) -> TermSum<S> {
+            let mut out = s.restricted(active);
+            out.set_left_out(l);
             out
         }
+        let left_out = self.local.as_ref().and_then(|l| l.left_out);
         let kind = match &self.kind {
-            Kind::Wyvill(s) => Kind::Wyvill(only(s, active)),
-            Kind::PovBlob(s) => Kind::PovBlob(only(s, active)),
+            Kind::Wyvill(s) => Kind::Wyvill(only(s, active, left_out)),
+            Kind::PovBlob(s) => Kind::PovBlob(only(s, active, left_out)),
+            Kind::Blinn(s) => Kind::Blinn(only(s, active, left_out)),
             _ => return self.clone(),
         };
         RootFn {
@@ -328,13 +357,16 @@ impl RootFn {
     /// ∇S at `x`. On the surface ∇S = c·∇F (F = 0 there): the same direction, so normals can
     /// be taken from it.
     pub fn gradient(&self, x: DVec3) -> DVec3 {
-        // Outside its ball a compact term is 0 with its gradient: only the balls holding x.
-        if let Some(tree) = &self.local {
-            let near =
-                |term: &mut dyn FnMut(usize)| tree.for_each_containing(x, |i| term(i as usize));
+        // Outside its ball a compact term is 0 with its gradient, and a Blinn term's gradient
+        // at most 10⁻¹² of the largest (for a normal, not certified): only the balls holding x.
+        if let Some(local) = &self.local {
+            let near = |term: &mut dyn FnMut(usize)| {
+                local.tree.for_each_containing(x, |i| term(i as usize))
+            };
             match &self.kind {
                 Kind::Wyvill(s) => return s.gradient_of(x, near),
                 Kind::PovBlob(s) => return s.gradient_of(x, near),
+                Kind::Blinn(s) => return s.gradient_of(x, near),
                 _ => {}
             }
         }
@@ -437,8 +469,58 @@ fn compact_terms<K: Falloff, S: TermShape<Param = ()>>(
 
 /// The hierarchy of a compact family's atom balls: a compact atom's reach is its radius R, and
 /// outside ball i term i is 0.
-fn support_balls<K: Falloff>(atoms: &[crate::compact::CompactAtom<K>]) -> BallTree {
-    BallTree::new(&crate::atoms::reach_balls(atoms))
+fn support_balls<K: Falloff>(atoms: &[crate::compact::CompactAtom<K>]) -> Local {
+    Local {
+        tree: BallTree::new(&crate::atoms::reach_balls(atoms)),
+        left_out: None,
+    }
+}
+
+/// The share of S = F/T that all the atoms a Blinn ray search leaves out may add together,
+/// times the least |B_i| where that is below 1: each atom's ball is its cut-off for that
+/// share over n ([`crate::BlinnAtom::cut_off`]).
+///
+/// Near the surface S changes at about |B|/R a unit length (one atom: S = −expm1(B(r²/R² − 1))
+/// ≈ |B| (r²/R² − 1)), so a bound of ε on the left-out atoms leaves a sign open within about
+/// ε R / |B| of a root, and moves a refined root by as much. ε = 10⁻¹² min(1, |B|) keeps that
+/// below 10⁻¹² R: the sign of a segment's end is as certain as without it (S's own rounding
+/// is about 10⁻¹⁶ n |S|-sized terms), and a blobbiness near 0 (where S itself is tiny) keeps
+/// every atom in every search.
+pub const BLINN_LEFT_OUT: f64 = 1e-12;
+
+/// The hierarchy of a Blinn molecule's cut-off balls for [`BLINN_LEFT_OUT`] (its share over n
+/// each), and what every
+/// atom outside its ball adds to S = 1 − Σ e^{B_i (r_i²/R_i² − 1)}: −[0, Σ tails], its
+/// gradient at most Σ of the tails' gradients (sums rounded up). `None` where a ball would not
+/// be finite (a blobbiness so near 0 that its cut-off is beyond every length GSE computes
+/// in): such a molecule is searched whole.
+fn blinn_balls(m: &BlinnBlobs) -> Option<Local> {
+    let least = m.atoms().iter().map(|a| -a.blobbiness()).fold(1.0, f64::min);
+    let share = BLINN_LEFT_OUT * least / m.atoms().len() as f64;
+    let (mut value, mut gradient) = (Interval::ZERO, Interval::ZERO);
+    let mut balls = Vec::with_capacity(m.atoms().len());
+    for a in m.atoms() {
+        let cut = a.cut_off(1.0, share);
+        value = value + Interval::point(cut.value);
+        gradient = gradient + Interval::point(cut.gradient);
+        // Rounded up: outside the ball r > radius ≥ √radius_sq.
+        let radius = cut.radius_sq.sqrt().next_up();
+        if radius.is_nan() || radius > crate::error::MAX_LENGTH {
+            return None;
+        }
+        balls.push(crate::Ball {
+            centre: a.centre_pos(),
+            radius,
+        });
+    }
+    Some(Local {
+        tree: BallTree::new(&balls),
+        left_out: Some(LeftOut {
+            lo: -value.hi(),
+            hi: 0.0,
+            gradient: gradient.hi(),
+        }),
+    })
 }
 
 #[cfg(test)]

@@ -131,6 +131,24 @@ pub struct Term<P> {
     pub param: P,
 }
 
+/// What the terms a restricted sum leaves out may add where it is searched: a function with
+/// values in [`lo`, `hi`] and a gradient at most `gradient` long (so at most `gradient` · |v| in
+/// slope along a ray of direction v). A Blinn ray search keeps the atoms whose cut-off balls
+/// the ray passes; each atom left out is beyond its cut-off there, where its term is bounded
+/// ([`crate::BlinnAtom::cut_off`]), and together they add this.
+///
+/// [`lo`]: LeftOut::lo
+/// [`hi`]: LeftOut::hi
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeftOut {
+    /// The least they may add.
+    pub lo: f64,
+    /// The most they may add.
+    pub hi: f64,
+    /// The longest their gradient may be.
+    pub gradient: f64,
+}
+
 /// `offset + Σ_i w_i h(s_i)`: see the module docs.
 ///
 /// The per-term vectors are padded with copies of the last term to a whole number of
@@ -150,6 +168,9 @@ pub struct TermSum<S: TermShape> {
     weights: Vec<f64>,
     inv_unit: Vec<f64>,
     params: Vec<S::Param>,
+    /// Added to every enclosure of a restricted sum: what its left-out terms may add there.
+    /// Refinement's plain values leave it out (they only step inside a certified bracket).
+    left_out: Option<LeftOut>,
 }
 
 /// `v` padded with copies of its last element to a multiple of [`LANES`].
@@ -334,7 +355,52 @@ impl<S: TermShape> TermSum<S> {
             weights: padded(terms.iter().map(|t| t.weight)),
             inv_unit: padded(terms.iter().map(|t| 1.0 / t.unit)),
             params: padded(terms.iter().map(|t| t.param)),
+            left_out: None,
         }
+    }
+
+    /// This sum, with `left_out` added to every enclosure from now on (see [`LeftOut`]): for
+    /// a sum restricted to some terms where the others may add at most that.
+    pub fn set_left_out(&mut self, left_out: Option<LeftOut>) {
+        self.left_out = left_out;
+    }
+
+    /// How many terms an enclosure's rounding bound counts: the n terms, the offset (or the
+    /// complement), and the left-out terms' range if any.
+    fn counted(&self) -> usize {
+        self.len() + 1 + usize::from(self.left_out.is_some())
+    }
+
+    /// Adds the left-out terms' range to a value `f` and, along a ray of direction `dir`, their
+    /// slope's to `df`.
+    #[inline(always)]
+    fn add_left_out(&self, f: &mut Acc, df: Option<(&mut Acc, DVec3)>) {
+        let Some(l) = self.left_out else { return };
+        f.add((l.lo, l.hi));
+        if let Some((df, dir)) = df {
+            // |v| within a few ulps; the product rounded up by far more than its rounding.
+            let s = l.gradient * dir.length() * (1.0 + 1e-12);
+            df.add((-s, s));
+        }
+    }
+
+    /// [`TermSum::restrict_into`] a new sum.
+    pub fn restricted(&self, active: &[u32]) -> TermSum<S> {
+        let mut out = TermSum {
+            shape: self.shape.clone(),
+            offset: self.offset,
+            n: 0,
+            xs: Vec::new(),
+            ys: Vec::new(),
+            zs: Vec::new(),
+            magnitudes: Vec::new(),
+            weights: Vec::new(),
+            inv_unit: Vec::new(),
+            params: Vec::new(),
+            left_out: None,
+        };
+        self.restrict_into(active, &mut out);
+        out
     }
 
     /// The terms `active` (indices into these, ascending) as a sum of their own into `out`,
@@ -351,6 +417,7 @@ impl<S: TermShape> TermSum<S> {
         debug_assert!(active.iter().all(|&i| (i as usize) < self.n));
         out.shape.clone_from(&self.shape);
         out.offset = self.offset;
+        out.left_out = self.left_out;
         out.n = active.len();
         gather(&self.xs, active, &mut out.xs);
         gather(&self.ys, active, &mut out.ys);
@@ -720,16 +787,16 @@ impl<S: TermShape> TermSum<S> {
         let mut args = ARGS.take();
         let seg = Segment::new(ray, t);
         self.segment_args(&seg, &mut args);
-        let natural = self.natural(&args);
+        let natural = self.natural(&args, ray.dir);
         ARGS.set(args);
         tighten(self, ray, t, natural)
     }
 
     /// The natural enclosure from every term's argument range.
     #[inline(always)]
-    fn natural(&self, args: &[ArgLanes]) -> Enclosure {
+    fn natural(&self, args: &[ArgLanes], dir: DVec3) -> Enclosure {
         if !S::COMPLEMENT {
-            return self.natural_lanes(args);
+            return self.natural_lanes(args, dir);
         }
         thread_local! {
             static RANGES: Cell<Vec<LaneRanges>> = const { Cell::new(Vec::new()) };
@@ -762,13 +829,14 @@ impl<S: TermShape> TermSum<S> {
             f.add(c);
             df.add(product_range(dc, r.slope));
         }
+        self.add_left_out(&mut f, Some((&mut df, dir)));
         self.enclosure(f, df)
     }
 
     /// The natural enclosure from the sums of the n terms and the offset (or complement).
     #[inline(always)]
     fn enclosure(&self, f: Acc, df: Acc) -> Enclosure {
-        let n = self.len() + 1;
+        let n = self.counted();
         Enclosure {
             f: f.interval(n),
             df: df.interval(n),
@@ -779,15 +847,16 @@ impl<S: TermShape> TermSum<S> {
     /// [`TermSum::natural`] without a complement, [`LANES`] terms at a time into as many
     /// running sums (their order is free: the rounding bound holds for any order).
     #[inline(always)]
-    fn natural_lanes(&self, args: &[ArgLanes]) -> Enclosure {
+    fn natural_lanes(&self, args: &[ArgLanes], dir: DVec3) -> Enclosure {
         // Running sums per lane, one array per field (so that each is one vector).
         let (mut f, mut df) = (LaneAcc::default(), LaneAcc::default());
         for (c, chunk) in args.iter().enumerate() {
             let r = self.chunk_ranges(c, chunk);
             self.add_chunk(&mut f, &mut df, c, chunk, &r, None);
         }
-        let (mut f, df) = (f.total(), df.total());
+        let (mut f, mut df) = (f.total(), df.total());
         f.add((self.offset, self.offset));
+        self.add_left_out(&mut f, Some((&mut df, dir)));
         self.enclosure(f, df)
     }
 
@@ -884,7 +953,10 @@ impl<S: TermShape> TermSum<S> {
                 None => f[j].add((self.offset, self.offset)),
             }
         }
-        f.map(|f| f.interval(self.len() + 1))
+        f.map(|mut f| {
+            self.add_left_out(&mut f, None);
+            f.interval(self.counted())
+        })
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.
@@ -1092,7 +1164,8 @@ impl<S: TermShape> TermSum<S> {
         }
         let mut f = f.total();
         f.add((self.offset, self.offset));
-        f.interval(self.len() + 1)
+        self.add_left_out(&mut f, None);
+        f.interval(self.counted())
     }
 }
 
@@ -1479,7 +1552,7 @@ mod tests {
         let seg = Segment::new(&ray, t);
         let mut lanes = Vec::new();
         sum.segment_args(&seg, &mut lanes);
-        let got = sum.natural_lanes(&lanes);
+        let got = sum.natural_lanes(&lanes, ray.dir);
         let (mut f, mut df) = (Acc::default(), Acc::default());
         for i in 0..sum.len() {
             let r = sum.segment_arg(i, &seg);
