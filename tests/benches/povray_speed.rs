@@ -5,7 +5,8 @@
 //! renders in this process. Both are timed in CPU seconds (every thread, from
 //! `/proc/self/stat`), each the fastest of the rounds, interleaved so that a busy machine slows
 //! both alike. The Blinn version of the molecule (r_vdW, blobbiness −2.3, threshold 1) is timed
-//! too, once (it is slow: its enclosures still visit every atom); POV-Ray has no Blinn field.
+//! too, once (its cut-off balls are wider than the blob's, so a primary ray's enclosures sum
+//! about 170 terms against the blob's 15); POV-Ray has no Blinn field.
 //!
 //!     cargo bench -p gse-tests --bench povray_speed            # 512², 5 rounds
 //!     GSE_BENCH_SIZE=256 GSE_BENCH_ROUNDS=5 cargo bench -p gse-tests --bench povray_speed
@@ -72,7 +73,7 @@ fn main() {
         t_blob = t_blob.min(gse(&blob, size, &out.join("1hvr-gse-blob.png")));
         eprintln!("round {round}/{rounds} done");
     }
-    // Once: until Blinn's far tails are bounded per cluster, every enclosure visits every atom.
+    // Once: it is the slower of the two, and not what POV-Ray is measured against.
     if env_or::<u32>("GSE_BENCH_BLINN", 1) != 0 {
         t_blinn = t_blinn.min(gse(&blinn, size, &out.join("1hvr-gse-blinn.png")));
     }

@@ -76,7 +76,7 @@ fn gse_scene(s: f64) -> Scene {
         Path::new("scale-gse.toml"),
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    frame(&mut scene, DVec3::ZERO, (h + 0.5) * 3f64.sqrt());
+    frame(&mut scene, DVec3::ZERO, h * 3f64.sqrt() + 0.12);
     scene
 }
 

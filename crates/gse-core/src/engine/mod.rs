@@ -495,7 +495,11 @@ pub const BLINN_LEFT_OUT: f64 = 1e-12;
 /// be finite (a blobbiness so near 0 that its cut-off is beyond every length GSE computes
 /// in): such a molecule is searched whole.
 fn blinn_balls(m: &BlinnBlobs) -> Option<Local> {
-    let least = m.atoms().iter().map(|a| -a.blobbiness()).fold(1.0, f64::min);
+    let least = m
+        .atoms()
+        .iter()
+        .map(|a| -a.blobbiness())
+        .fold(1.0, f64::min);
     let share = BLINN_LEFT_OUT * least / m.atoms().len() as f64;
     let (mut value, mut gradient) = (Interval::ZERO, Interval::ZERO);
     let mut balls = Vec::with_capacity(m.atoms().len());
