@@ -1171,16 +1171,18 @@ impl<S: TermShape> TermSum<S> {
 
 /// Narrows a natural segment enclosure with point values, computed only where a root search
 /// needs them. When the natural form already excludes 0, the segment is discarded as it is.
-/// Otherwise the value is intersected with the mean-value form F(m) + F'(T)·(T − m) about the
-/// midpoint; and if 0 is still inside on a segment where F' excludes 0 (which the search then
-/// tests for a sign change), with the forms about both ends too, whose values (one pass for
-/// both) are kept for the solver.
+/// Otherwise, on a segment where F' excludes 0 (which the search then tests for a sign
+/// change), the value is intersected with the hull of the ends' values (one pass for both),
+/// which are kept for the solver; elsewhere with the mean-value form F(m) + F'(T)·(T − m)
+/// about the midpoint.
 ///
-/// Each form holds F over T (F is absolutely continuous wherever it is finite, and F'(T) holds
-/// every one-sided derivative), so the intersection does too. The natural form overestimates
-/// by a constant factor however short the segment; the midpoint's form shrinks with it, and on
-/// a monotone segment the ends' forms together give nearly [F(a), F(b)]. An empty point value
-/// (F undefined there: exactly at a gravity point) leaves the enclosure as it was.
+/// Each holds F over T, so the intersection does too: where F' excludes 0, F is monotone on T
+/// (it is continuous wherever it is finite, and F'(T) holds every one-sided derivative), so
+/// F(T) lies between F(a) and F(b); and the mean-value form holds by the mean-value theorem.
+/// The natural form overestimates by a constant factor however short the segment; the
+/// midpoint's form shrinks with it, and the ends' hull is F(T) itself but for their rounding.
+/// An empty point value (F undefined there: exactly at a gravity point) leaves the enclosure
+/// as it was.
 #[inline(always)]
 pub(super) fn tighten(
     sum: &impl PointValues,
@@ -1200,31 +1202,28 @@ pub(super) fn tighten(
         let v = w(fp).add(w(df).mul(span));
         Interval::new(v.lo, v.hi).unwrap_or(Interval::ENTIRE)
     };
+    let (a, b) = (t.lo(), t.hi());
+    if !df.contains(0.0) {
+        // Monotone: F(T) lies between F(a) and F(b), which the search needs anyway.
+        let [fa, fb] = sum.values_at(ray, [a, b]);
+        if !fa.is_empty() && !fb.is_empty() {
+            let f = natural.f.intersection(fa.hull(fb));
+            return Enclosure {
+                f: if f.is_empty() { natural.f } else { f },
+                df,
+                ends: Some((fa, fb)),
+            };
+        }
+    }
     let m = t.mid();
     let [fm] = sum.values_at(ray, [m]);
     if fm.is_empty() {
         return natural;
     }
     let f = natural.f.intersection(form(fm, m));
-    if !undecided(f) || df.contains(0.0) {
-        return Enclosure {
-            f: if f.is_empty() { natural.f } else { f },
-            ..natural
-        };
-    }
-    let (a, b) = (t.lo(), t.hi());
-    let [fa, fb] = sum.values_at(ray, [a, b]);
-    if fa.is_empty() || fb.is_empty() {
-        return Enclosure { f, ..natural };
-    }
-    let ends = f.intersection(form(fa, a)).intersection(form(fb, b));
-    if ends.is_empty() {
-        return Enclosure { f, ..natural };
-    }
     Enclosure {
-        f: ends,
-        df,
-        ends: Some((fa, fb)),
+        f: if f.is_empty() { natural.f } else { f },
+        ..natural
     }
 }
 

@@ -48,11 +48,13 @@ enum Ends {
 }
 
 impl IntervalSolver {
-    /// The default solver: isolation to `tolerance` of the feature size, refinement 10⁻⁶ finer.
+    /// The default solver: isolation to `tolerance` of the feature size, refinement 10⁻³ finer
+    /// (10⁻¹⁰ of it at the default 10⁻⁷: a hit's depth to 10⁻¹⁰ of the blob's size, where the
+    /// last steps to 10⁻¹³ were Newton's and Illinois' rounding noise, a third of the steps).
     pub fn new(tolerance: f64, work_cap: u64) -> IntervalSolver {
         IntervalSolver {
             tolerance,
-            refine_tolerance: tolerance * 1e-6,
+            refine_tolerance: tolerance * 1e-3,
             monotone_shortcut: true,
             work_cap,
         }
