@@ -6,7 +6,8 @@
 //! exactly its ball's sphere) and the ray–sphere test, done in interval arithmetic, must not cut
 //! it off: [`Ball::clip`] returns an interval of t that holds the exact chord.
 
-use crate::ball_tree::BallTree;
+use crate::ball_tree::{BallTree, Gathered};
+use crate::beam::Cone;
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
@@ -164,26 +165,59 @@ impl Bounds {
     /// and disjoint, appended to `out` (which is cleared first; reuse it to avoid allocating).
     pub fn clip_into(&self, ray: &Ray, range: Interval, out: &mut Vec<Interval>) {
         out.clear();
-        self.for_each_chord(ray, range, |_, chord| out.push(chord));
-        merge_sorted(out);
+        self.clip_among_into(None, ray, range, out);
+    }
+
+    /// [`Bounds::clip_into`] appending to `out`, and with `among` (the balls gathered for a
+    /// cone that holds `ray`, [`Bounds::gather_in_cone`]) walking only those: the same chords
+    /// within the range the gathering is complete to ([`Gathered::reach`]).
+    pub fn clip_among_into(
+        &self,
+        among: Option<&BallTree>,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Vec<Interval>,
+    ) {
+        let start = out.len();
+        if let Some(range) = self.inside_outer(ray, range) {
+            among
+                .unwrap_or_else(|| self.tree())
+                .for_each_chord(ray, range, |_, chord| out.push(chord));
+        }
+        let mut tail = out.split_off(start);
+        merge_sorted(&mut tail);
+        out.append(&mut tail);
+    }
+
+    /// The balls some ray of `cone` may pass through, about `most` of them front to back
+    /// ([`BallTree::gather_in_cone`]): what a tile's rays clip to instead of the whole union.
+    pub fn gather_in_cone(&self, cone: &Cone, most: usize) -> Gathered {
+        self.tree().gather_in_cone(cone, most)
+    }
+
+    /// The balls' hierarchy, built at the first call.
+    fn tree(&self) -> &BallTree {
+        self.tree.get_or_init(|| BallTree::new(&self.balls))
+    }
+
+    /// `range` cut to the outer ball's chord, if there is an outer ball; `None` where the ray
+    /// misses it.
+    fn inside_outer(&self, ray: &Ray, range: Interval) -> Option<Interval> {
+        match self.within {
+            None => Some(range),
+            Some(w) => w.clip(ray).map(|(t0, t1)| {
+                range.intersection(Interval::new(t0, t1).unwrap_or(Interval::EMPTY))
+            }),
+        }
     }
 
     /// Calls `f(i, chord)` for every ball `i` whose chord along `ray` meets `range` (inside the
     /// outer ball, if any), with the chord cut to it: an interval that holds every such t where
     /// the ray is inside ball i. A ball not visited is missed by the ray within `range`.
     pub fn for_each_chord(&self, ray: &Ray, range: Interval, f: impl FnMut(u32, Interval)) {
-        let range = match self.within {
-            None => range,
-            Some(w) => match w.clip(ray) {
-                Some((t0, t1)) => {
-                    range.intersection(Interval::new(t0, t1).unwrap_or(Interval::EMPTY))
-                }
-                None => return,
-            },
-        };
-        self.tree
-            .get_or_init(|| BallTree::new(&self.balls))
-            .for_each_chord(ray, range, f);
+        if let Some(range) = self.inside_outer(ray, range) {
+            self.tree().for_each_chord(ray, range, f);
+        }
     }
 
     /// The part of `range` inside the one ball `b`, into `out` (cleared first).

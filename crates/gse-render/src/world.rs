@@ -224,7 +224,8 @@ impl World {
 
     /// Makes the traces that use `scratch` look, for a ray that one of `cones` holds, only at
     /// the atoms that the cone's rays may meet (a tile's primary rays; its shadow rays towards
-    /// each light); any other ray is traced as before. An empty slice forgets the cones. One
+    /// each light) — or, for an object searched in its region, only at the region's balls they
+    /// may meet, where it has at most [`GATHERED`]; any other ray is traced as before. An empty slice forgets the cones. One
     /// walk of each hierarchy for the whole bundle instead of one per ray.
     pub fn focus(&self, cones: &[Cone], scratch: &mut Scratch) {
         scratch.focus.clear();
@@ -234,7 +235,18 @@ impl World {
                 among: self
                     .objects
                     .iter()
-                    .map(|o| o.root.gather_in_cone(&cone, GATHERED))
+                    .map(|o| {
+                        // A region's balls only where they are few: a tile's walk of a large
+                        // hierarchy (random1000's 128k cells) costs more than its rays save.
+                        o.root
+                            .gather_in_cone(&cone, GATHERED)
+                            .or_else(|| match &o.region {
+                                Region::Proven(b) if b.balls().len() <= GATHERED => {
+                                    Some(b.gather_in_cone(&cone, GATHERED))
+                                }
+                                _ => None,
+                            })
+                    })
                     .collect(),
             }
         }));
@@ -270,8 +282,26 @@ impl World {
                 f.among[i].as_ref().map(|g| (k, g.reach(&f.cone, ray)))
             });
             // A compact-support object piece by piece with the atoms that meet each; any
-            // other within its region with its whole root function.
-            let found = if let Some((k, reach)) = gathered {
+            // other within its region with its whole root function, the region's balls those
+            // the ray's cone gathered where it has them.
+            let found = if let (Some((k, reach)), false, Region::Proven(bounds)) =
+                (gathered, o.root.is_local(), &o.region)
+            {
+                let (near, far) = split_at(limit, reach);
+                scratch.segments.clear();
+                if !near.is_empty() {
+                    let among = scratch.focus[k].among[i].as_ref().map(|g| &g.tree);
+                    bounds.clip_among_into(among, ray, near, &mut scratch.segments);
+                }
+                if !far.is_empty() {
+                    bounds.clip_among_into(None, ray, far, &mut scratch.segments);
+                }
+                if scratch.segments.is_empty() {
+                    None
+                } else {
+                    find_counting_terms(solver, &o.root, ray, &scratch.segments, query, c)
+                }
+            } else if let Some((k, reach)) = gathered {
                 let (near, far) = split_at(limit, reach);
                 let mut found = None;
                 if !near.is_empty() {

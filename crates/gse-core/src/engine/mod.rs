@@ -205,6 +205,12 @@ impl RootFn {
         true
     }
 
+    /// Whether rays are searched with only the atoms whose balls they pass
+    /// ([`RootFn::local_chords`]).
+    pub fn is_local(&self) -> bool {
+        self.local.is_some()
+    }
+
     /// What the atoms whose balls a ray misses add to S where they are left out
     /// ([`RootFn::restrict_into`]): `None` where that is exactly 0 (the compact families) or
     /// nothing is left out.

@@ -162,8 +162,9 @@ impl IntervalSolver {
             (0, _) => at(a),
             (_, 0) => at(b),
             (sa, sb) if sa != sb => {
-                let (fa, _) = field.along(ray, a);
-                let (fb, _) = field.along(ray, b);
+                // The ends' enclosures are a few ulps wide and exclude 0: their midpoints are
+                // the ends' values as refinement needs them, with the certified signs.
+                let (fa, fb) = (ea.mid(), eb.mid());
                 let budget = self.work_cap.saturating_sub(*work);
                 let before = c.refinement_steps;
                 let t = refine(field, ray, (a, fa), (b, fb), res, budget, c);
