@@ -1,4 +1,19 @@
-//! What the benchmarks share: CPU time read from `/proc`, and settings from the environment.
+//! What the benchmarks share: CPU time read from `/proc`, settings from the environment, and
+//! the render options they time.
+
+use gse_render::{RenderOptions, SolverKind};
+
+/// A `size`² render with the interval solver on every core and the default work cap.
+pub fn square(size: u32, shadows: bool) -> RenderOptions {
+    RenderOptions {
+        width: size,
+        height: size,
+        solver: SolverKind::Interval,
+        shadows,
+        threads: None,
+        work_cap: RenderOptions::DEFAULT_WORK_CAP,
+    }
+}
 
 /// CPU seconds so far of this process (every thread) and of its finished children: utime +
 /// stime and cutime + cstime from `/proc/self/stat`, in USER_HZ ticks, which Linux fixes at 100

@@ -20,8 +20,8 @@ use fidget::raster::VoxelRenderConfig;
 use fidget::render::VoxelSize;
 use glam::DVec3;
 use gse_core::scene::{Camera, Scene};
-use gse_render::{RenderOptions, Renderer, SolverKind};
-use gse_tests::bench::{cpu_seconds, env_or};
+use gse_render::Renderer;
+use gse_tests::bench::{cpu_seconds, env_or, square};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
@@ -101,14 +101,7 @@ fn main() {
         ..Default::default()
     };
 
-    let options = RenderOptions {
-        width: size,
-        height: size,
-        solver: SolverKind::Interval,
-        shadows: false,
-        threads: None,
-        work_cap: RenderOptions::DEFAULT_WORK_CAP,
-    };
+    let options = square(size, false);
     let (mut t_gse, mut t_fidget) = (f64::INFINITY, f64::INFINITY);
     let (mut gse_image, mut fidget_image) = (None, None);
     for _ in 0..rounds {

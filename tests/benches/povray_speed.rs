@@ -15,22 +15,15 @@
 //! The images are written to `target/povray-speed/` to be looked at.
 
 use gse_core::scene::Scene;
-use gse_render::{RenderOptions, Renderer, SolverKind};
-use gse_tests::bench::{cpu_seconds, env_or};
+use gse_render::Renderer;
+use gse_tests::bench::{cpu_seconds, env_or, square};
 use gse_tests::pov::{Look, have_povray, pov_source, povray_render};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 /// Renders `scene` at `size`² with shadows; the CPU seconds it took.
 fn gse(scene: &Scene, size: u32, out: &Path) -> f64 {
-    let options = RenderOptions {
-        width: size,
-        height: size,
-        solver: SolverKind::Interval,
-        shadows: true,
-        threads: None,
-        work_cap: RenderOptions::DEFAULT_WORK_CAP,
-    };
+    let options = square(size, true);
     let before = cpu_seconds().0;
     let (fb, _) = Renderer::new(scene, options)
         .render(&|_, _| {}, &AtomicBool::new(false))

@@ -17,8 +17,8 @@ use glam::DVec3;
 use gse_core::rng::SplitMix64;
 use gse_core::scene::{Camera, Scene};
 use gse_core::{AnyField, BlobAtom, PovBlob};
-use gse_render::{Framebuffer, RenderOptions, RenderStats, Renderer, SolverKind};
-use gse_tests::bench::{cpu_seconds, env_or};
+use gse_render::{Framebuffer, RenderStats, Renderer};
+use gse_tests::bench::{cpu_seconds, env_or, square};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
@@ -84,14 +84,7 @@ fn gse_scene(s: f64) -> Scene {
 /// resident set it added, and the image and counters.
 fn timed(scene: &Scene, size: u32) -> (f64, f64, f64, Framebuffer, RenderStats) {
     let before = resident();
-    let options = RenderOptions {
-        width: size,
-        height: size,
-        solver: SolverKind::Interval,
-        shadows: true,
-        threads: None,
-        work_cap: RenderOptions::DEFAULT_WORK_CAP,
-    };
+    let options = square(size, true);
     let start = cpu_seconds().0;
     let renderer = Renderer::new(scene, options);
     let memory = resident() - before;

@@ -75,51 +75,50 @@ fn harness(scene: Scene) -> H {
 fn main() {
     let name = std::env::var("GSE_EDIT_SCENE").unwrap_or_else(|_| "grid64".into());
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    if name == "1hvr" {
-        let path = root.join("crates/gse-core/tests/molecules/1hvr.pdb");
-        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let mut h = harness(scene);
-        h.step();
-        let size = h.state().view_image().size;
-        println!("1hvr, 1280x800 window ({}x{} px view)", size[0], size[1]);
-        measure(&mut h, "threshold changed in the panel", &mut |h, k| {
-            let t = if k % 2 == 0 { 0.62 } else { 0.6 };
-            h.get_by_role_and_label(Role::SpinButton, "threshold")
-                .set_value_accesskit(t);
-            h.step();
-        });
-        // A drag across the middle of the view turns the orbit; the clock runs from the press.
-        let centre = egui::pos2(1280.0 - 0.5 * size[0] as f32, 400.0);
-        measure(&mut h, "camera turned by a drag", &mut |h, k| {
-            let before = h.state().view_scene().camera;
-            let step = if k % 2 == 0 { 12.0 } else { -12.0 };
-            h.drag_at(centre);
-            h.step();
-            h.hover_at(centre + egui::vec2(step, 0.0));
-            h.step();
-            h.drop_at(centre + egui::vec2(step, 0.0));
-            // The view submits the new orbit's job at the start of its next frame.
-            h.step();
-            assert_ne!(
-                h.state().view_scene().camera,
-                before,
-                "the drag turned nothing"
-            );
-        });
-        return;
-    }
-    let point = std::env::var("GSE_EDIT_POINT").unwrap_or_else(|_| "5".into());
-    let slider = format!("weight of point {point}");
-    let path = root.join("scenes").join(format!("{name}.toml"));
+    let molecule = name == "1hvr";
+    let path = if molecule {
+        root.join("crates/gse-core/tests/molecules/1hvr.pdb")
+    } else {
+        root.join("scenes").join(format!("{name}.toml"))
+    };
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut h = harness(scene);
     h.step();
     let size = h.state().view_image().size;
     println!("{name}, 1280x800 window ({}x{} px view)", size[0], size[1]);
-    measure(&mut h, "weight changed by its slider", &mut |h, k| {
-        let w = if k % 2 == 0 { 0.8 } else { 1.0 };
-        h.get_by_role_and_label(Role::Slider, &slider)
-            .set_value_accesskit(w);
+    if !molecule {
+        let point = std::env::var("GSE_EDIT_POINT").unwrap_or_else(|_| "5".into());
+        let slider = format!("weight of point {point}");
+        measure(&mut h, "weight changed by its slider", &mut |h, k| {
+            let w = if k % 2 == 0 { 0.8 } else { 1.0 };
+            h.get_by_role_and_label(Role::Slider, &slider)
+                .set_value_accesskit(w);
+            h.step();
+        });
+        return;
+    }
+    measure(&mut h, "threshold changed in the panel", &mut |h, k| {
+        let t = if k % 2 == 0 { 0.62 } else { 0.6 };
+        h.get_by_role_and_label(Role::SpinButton, "threshold")
+            .set_value_accesskit(t);
         h.step();
+    });
+    // A drag across the middle of the view turns the orbit; the clock runs from the press.
+    let centre = egui::pos2(1280.0 - 0.5 * size[0] as f32, 400.0);
+    measure(&mut h, "camera turned by a drag", &mut |h, k| {
+        let before = h.state().view_scene().camera;
+        let step = if k % 2 == 0 { 12.0 } else { -12.0 };
+        h.drag_at(centre);
+        h.step();
+        h.hover_at(centre + egui::vec2(step, 0.0));
+        h.step();
+        h.drop_at(centre + egui::vec2(step, 0.0));
+        // The view submits the new orbit's job at the start of its next frame.
+        h.step();
+        assert_ne!(
+            h.state().view_scene().camera,
+            before,
+            "the drag turned nothing"
+        );
     });
 }
