@@ -184,9 +184,7 @@ impl Bounds {
                 .unwrap_or_else(|| self.tree())
                 .for_each_chord(ray, range, |_, chord| out.push(chord));
         }
-        let mut tail = out.split_off(start);
-        merge_sorted(&mut tail);
-        out.append(&mut tail);
+        merge_sorted_from(out, start);
     }
 
     /// The balls some ray of `cone` may pass through, about `most` of them front to back
@@ -230,10 +228,15 @@ impl Bounds {
 /// Sorts ray-parameter intervals by their start and merges those that overlap, in place: the
 /// union as sorted, disjoint intervals.
 pub fn merge_sorted(out: &mut Vec<Interval>) {
-    out.sort_by(|a, b| a.lo().total_cmp(&b.lo()));
-    let mut merged = 0;
-    for i in 0..out.len() {
-        if merged > 0 && out[i].lo() <= out[merged - 1].hi() {
+    merge_sorted_from(out, 0);
+}
+
+/// [`merge_sorted`] of the intervals from index `start` on, leaving those before as they are.
+fn merge_sorted_from(out: &mut Vec<Interval>, start: usize) {
+    out[start..].sort_by(|a, b| a.lo().total_cmp(&b.lo()));
+    let mut merged = start;
+    for i in start..out.len() {
+        if merged > start && out[i].lo() <= out[merged - 1].hi() {
             out[merged - 1] = out[merged - 1].hull(out[i]);
         } else {
             out[merged] = out[i];

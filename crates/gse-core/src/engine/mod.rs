@@ -230,7 +230,7 @@ impl RootFn {
     /// the same family; with what the others add outside their balls ([`LeftOut`]) where that
     /// is not 0. A root function without per-atom terms is copied whole.
     pub fn restrict_into(&self, active: &[u32], out: &mut RootFn) {
-        let left_out = self.local.as_ref().and_then(|l| l.left_out);
+        let left_out = self.left_out();
         match (&self.kind, &mut out.kind) {
             (Kind::Wyvill(s), Kind::Wyvill(o)) => s.restrict_into(active, o),
             (Kind::PovBlob(s), Kind::PovBlob(o)) => s.restrict_into(active, o),
@@ -257,7 +257,7 @@ impl RootFn {
             out.set_left_out(l);
             out
         }
-        let left_out = self.local.as_ref().and_then(|l| l.left_out);
+        let left_out = self.left_out();
         let kind = match &self.kind {
             Kind::Wyvill(s) => Kind::Wyvill(only(s, active, left_out)),
             Kind::PovBlob(s) => Kind::PovBlob(only(s, active, left_out)),
@@ -363,8 +363,9 @@ impl RootFn {
     /// ∇S at `x`. On the surface ∇S = c·∇F (F = 0 there): the same direction, so normals can
     /// be taken from it.
     pub fn gradient(&self, x: DVec3) -> DVec3 {
-        // Outside its ball a compact term is 0 with its gradient, and a Blinn term's gradient
-        // at most 10⁻¹² of the largest (for a normal, not certified): only the balls holding x.
+        // Outside its ball a compact term is 0 with its gradient, and the Blinn terms' gradients
+        // together within the left-out bound, about 10⁻¹² of one term's (for a normal, which
+        // is not certified): only the balls holding x.
         if let Some(local) = &self.local {
             let near = |term: &mut dyn FnMut(usize)| {
                 local.tree.for_each_containing(x, |i| term(i as usize))
@@ -495,9 +496,8 @@ fn support_balls<K: Falloff>(atoms: &[crate::compact::CompactAtom<K>]) -> Local 
 pub const BLINN_LEFT_OUT: f64 = 1e-12;
 
 /// The hierarchy of a Blinn molecule's cut-off balls for [`BLINN_LEFT_OUT`] (its share over n
-/// each), and what every
-/// atom outside its ball adds to S = 1 − Σ e^{B_i (r_i²/R_i² − 1)}: −[0, Σ tails], its
-/// gradient at most Σ of the tails' gradients (sums rounded up). `None` where a ball would not
+/// each), and what every atom outside its ball adds to S = 1 − Σ e^{B_i (r_i²/R_i² − 1)}:
+/// −[0, Σ tails], its gradient at most Σ of the tails' gradients (sums rounded up). `None` where a ball would not
 /// be finite (a blobbiness so near 0 that its cut-off is beyond every length GSE computes
 /// in): such a molecule is searched whole.
 fn blinn_balls(m: &BlinnBlobs) -> Option<Local> {

@@ -386,19 +386,7 @@ impl<S: TermShape> TermSum<S> {
 
     /// [`TermSum::restrict_into`] a new sum.
     pub fn restricted(&self, active: &[u32]) -> TermSum<S> {
-        let mut out = TermSum {
-            shape: self.shape.clone(),
-            offset: self.offset,
-            n: 0,
-            xs: Vec::new(),
-            ys: Vec::new(),
-            zs: Vec::new(),
-            magnitudes: Vec::new(),
-            weights: Vec::new(),
-            inv_unit: Vec::new(),
-            params: Vec::new(),
-            left_out: None,
-        };
+        let mut out = TermSum::new(self.shape.clone(), self.offset, []);
         self.restrict_into(active, &mut out);
         out
     }
