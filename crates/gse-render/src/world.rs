@@ -225,7 +225,7 @@ impl World {
     /// Makes the traces that use `scratch` look, for a ray that one of `cones` holds, only at
     /// the atoms that the cone's rays may meet (a tile's primary rays; its shadow rays towards
     /// each light) — or, for an object searched in its region, only at the region's balls they
-    /// may meet, where it has at most [`GATHERED`]; any other ray is traced as before. An
+    /// may meet, where it has at most 400 (`GATHERED`); any other ray is traced as before. An
     /// empty slice forgets the cones. One walk of each hierarchy for the whole bundle instead
     /// of one per ray.
     pub fn focus(&self, cones: &[Cone], scratch: &mut Scratch) {

@@ -671,7 +671,10 @@ impl PointValues for GseSum {
                 args.push(a);
             }
         }
-        let out = std::array::from_fn(|j| {
+        // A plain loop, inlined into the caller's vector code (`std::array::from_fn` around
+        // this body stays out of line).
+        let mut out = [Interval::EMPTY; N];
+        for (j, o) in out.iter_mut().enumerate() {
             let at = |i: usize| args[i * N + j];
             // The padding repeats the last term, which changes no maximum.
             let greatest = |f: fn(Span) -> f64| {
@@ -689,8 +692,8 @@ impl PointValues for GseSum {
                 let v = self.term_range(self.points.weight_lanes(c), s, &sh).0;
                 f.add_lanes(&v.lo, &v.hi, n - c * LANES);
             }
-            f.total().interval(n)
-        });
+            *o = f.total().interval(n);
+        }
         ARGS.set(args);
         out
     }

@@ -576,11 +576,14 @@ impl<S: TermShape> TermSum<S> {
     /// positions with the magnitudes their error is bounded by (see [`RayPoints`]).
     #[inline(always)]
     pub(super) fn point_args<const N: usize>(&self, i: usize, points: &RayPoints<N>) -> [Span; N] {
-        std::array::from_fn(|j| {
+        // A plain loop, inlined into the caller's vector code (see `values_at`).
+        let mut out = [(0.0, 0.0); N];
+        for (j, a) in out.iter_mut().enumerate() {
             let d = self.offset_of(i, points.x[j]).length();
             let err = point_err(points.mag[j], d);
-            self.in_units(i, (d - err).max(0.0), d + err)
-        })
+            *a = self.in_units(i, (d - err).max(0.0), d + err);
+        }
+        out
     }
 
     /// The argument's bounds over the box [lo, hi] for term `i`.
@@ -1121,7 +1124,13 @@ impl<S: TermShape> PointValues for TermSum<S> {
     fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N] {
         let points = RayPoints::new(ray, ts);
         if !S::COMPLEMENT {
-            return std::array::from_fn(|j| self.value_lanes(&points, j));
+            // A plain loop: `std::array::from_fn` around this body stays out of line, compiled
+            // without the caller's vector instructions (it took a third of grid64's).
+            let mut out = [Interval::EMPTY; N];
+            for (j, v) in out.iter_mut().enumerate() {
+                *v = self.value_lanes(&points, j);
+            }
+            return out;
         }
         self.values_from(|i| self.point_args(i, &points))
     }
