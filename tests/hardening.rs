@@ -347,3 +347,43 @@ fn a_far_camera_shades_like_a_near_one() {
         both.len()
     );
 }
+
+/// Past the GSE models' 10,000 points: a Blinn molecule of 12,000 atoms (a 20 × 20 × 30 lattice
+/// of spacing 1, radius 0.45, so neighbours fuse) is accepted and rendered, its rays summing only
+/// the atoms whose cut-off balls they pass: a full view, no uncertified hit, and the lattice's
+/// near face as the nearest depth.
+#[test]
+fn a_blinn_molecule_of_more_than_ten_thousand_atoms_renders() {
+    use gse_core::{AnyField, BlinnAtom, BlinnBlobs};
+    let atoms: Vec<BlinnAtom> = (0..12_000)
+        .map(|i| {
+            let c = DVec3::new(
+                f64::from(i % 20),
+                f64::from(i / 20 % 20),
+                f64::from(i / 400),
+            );
+            BlinnAtom::new(c, 0.45, -2.3).expect("a valid atom")
+        })
+        .collect();
+    let mut scene = scene(
+        "[camera]\nposition = [9.5, 9.5, 60.0]\nlook_at = [9.5, 9.5, 0.0]\nfov = 20\n\
+         [[blinn]]\natoms = [ { centre = [0.0, 0.0, 0.0], radius = 1.0, blobbiness = -2.3 } ]\n",
+    );
+    scene.objects[0].field = AnyField::Blinn(BlinnBlobs::new(atoms, 1.0).expect("12,000 atoms"));
+    let options = gse_tests::small(&scene, 32, SolverKind::Interval, false);
+    let (fb, stats) = gse_render::Renderer::new(&scene, options)
+        .render(&|_, _| {}, &std::sync::atomic::AtomicBool::new(false))
+        .expect("not cancelled");
+    let hits = fb.hit_mask().iter().filter(|h| **h).count();
+    assert!(
+        hits > 32 * 32 / 2,
+        "the lattice fills the view: {hits} hits"
+    );
+    assert_eq!(stats.counters.uncertified, 0, "{:?}", stats.counters);
+    // The near face's atoms are at z = 29, 31 from the eye: every first hit is about there.
+    let nearest = (0..32)
+        .flat_map(|y| (0..32).map(move |x| (x, y)))
+        .map(|(x, y)| fb.get(x, y).depth)
+        .fold(f32::INFINITY, f32::min);
+    assert!(nearest > 29.0 && nearest < 31.0, "nearest depth {nearest}");
+}

@@ -7,7 +7,7 @@
 
 use crate::atoms::{Atom, atom_balls, blob_enclosure, blob_formula, smallest_radius};
 use crate::bounds::Bounds;
-use crate::error::{MAX_LENGTH, ModelError, count, finite_vec, length, negative, positive};
+use crate::error::{MAX_LENGTH, ModelError, count_up_to, finite_vec, length, negative, positive};
 use crate::field::{Enclosure, Field, Formula};
 use crate::ray::Ray;
 use glam::DVec3;
@@ -15,6 +15,11 @@ use gse_interval::{Dual, Interval, Real};
 
 /// The fraction of T that all culled atoms together may contribute at most.
 const TAIL_FRACTION: f64 = 1e-4;
+
+/// The most atoms a Blinn molecule may have: as many as the compact families
+/// ([`crate::MAX_COMPACT_ATOMS`]), since a ray's search sums only the atoms whose cut-off balls it
+/// passes, the rest bounded together (`gse_core::engine::BLINN_LEFT_OUT`).
+pub const MAX_BLINN_ATOMS: usize = crate::MAX_COMPACT_ATOMS;
 
 /// One atom: centre c_i, radius R_i > 0, blobbiness B_i < 0; plus its cut-off, derived once.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,7 +41,7 @@ impl BlinnAtom {
     pub fn new(centre: DVec3, radius: f64, blobbiness: f64) -> Result<BlinnAtom, ModelError> {
         let radius = length("radius", radius)?;
         let blobbiness = negative("blobbiness", blobbiness)?;
-        let worst_share = TAIL_FRACTION / crate::MAX_POINTS as f64;
+        let worst_share = TAIL_FRACTION / MAX_BLINN_ATOMS as f64;
         let reach = radius * cutoff_factor_sq(blobbiness, worst_share).sqrt();
         if reach.is_nan() || reach > MAX_LENGTH {
             return Err(ModelError::new(
@@ -170,11 +175,12 @@ pub struct BlinnBlobs {
 }
 
 impl BlinnBlobs {
-    /// A molecule of 1 to [`MAX_POINTS`](crate::MAX_POINTS) atoms with threshold `T > 0`.
+    /// A molecule of 1 to [`MAX_BLINN_ATOMS`] atoms with threshold `T > 0`.
     pub fn new(atoms: Vec<BlinnAtom>, threshold: f64) -> Result<BlinnBlobs, ModelError> {
-        count(
+        count_up_to(
             "atoms",
             atoms.len(),
+            MAX_BLINN_ATOMS,
             "is empty: a molecule needs at least one",
             "atoms",
         )?;

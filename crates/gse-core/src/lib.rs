@@ -48,7 +48,7 @@ pub mod scene;
 mod shells;
 mod tight_balls;
 
-pub use blinn::{BlinnAtom, BlinnBlobs, CutOff};
+pub use blinn::{BlinnAtom, BlinnBlobs, CutOff, MAX_BLINN_ATOMS};
 pub use bounds::{Ball, Bounds};
 pub use compact::{
     BlobAtom, CompactAtom, CompactBlobs, Falloff, MAX_COMPACT_ATOMS, PovBlob, PovRay, SoftAtom,
