@@ -162,8 +162,9 @@ impl IntervalSolver {
             (0, _) => at(a),
             (_, 0) => at(b),
             (sa, sb) if sa != sb => {
-                // The ends' enclosures are a few ulps wide and exclude 0: their midpoints are
-                // the ends' values as refinement needs them, with the certified signs.
+                // The ends' enclosures exclude 0, so their midpoints carry the certified signs;
+                // the engine's are a few ulps wide, so the midpoints are also the values
+                // refinement's first regula falsi step needs (a wider one only moves that step).
                 let (fa, fb) = (ea.mid(), eb.mid());
                 let budget = self.work_cap.saturating_sub(*work);
                 let before = c.refinement_steps;
