@@ -316,8 +316,10 @@ fn orthographic_views_match_the_reference() {
 
 /// A model bounded by the octree's cells (`cell_bounds`: 96 of random1000's points, with a
 /// larger d so that its blobs show at 48 px): the interval solver, which searches only the
-/// kept cells' balls, against the reference, which searches the whole ray inside the world's
-/// extent with F's generic enclosure: independent of the bounds and of the engine.
+/// kept cells, each with its active set and what the other terms add (`gse_core::cell_sums`,
+/// `Solver::find_near`), against the reference, which searches the whole ray inside the
+/// world's extent with F's generic enclosure: independent of the bounds, the cells' sums and
+/// the engine.
 #[test]
 fn a_model_bounded_by_cells_matches_the_reference() {
     use gse_core::{AnyField, Field, GseModel};
@@ -331,8 +333,8 @@ fn a_model_bounded_by_cells_matches_the_reference() {
     let model = GseModel::new(m.points()[..96].to_vec(), 0.25, m.shape(), m.bump()).unwrap();
     let bounds = model.bounds().expect("bounded");
     assert!(
-        bounds.outer().is_some() && bounds.balls().len() > 96,
-        "the model is bounded by cells"
+        bounds.outer().is_some() && bounds.balls().len() > 96 && bounds.cell_sums().is_some(),
+        "the model is bounded by cells, with their active sets"
     );
     scene.objects[0].field = AnyField::Gse(model);
     let start = std::time::Instant::now();

@@ -8,10 +8,11 @@
 
 use crate::ball_tree::{BallTree, Gathered};
 use crate::beam::Cone;
+use crate::cell_sums::CellSums;
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 /// A closed ball.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -94,6 +95,8 @@ pub struct Bounds {
     /// clip: an object that is searched another way (the compact families, through their root
     /// function's own hierarchy) never builds it.
     tree: OnceLock<BallTree>,
+    /// For the cells of a cell-bounded model, ball i around cell i: each cell's active set.
+    cell_sums: Option<Arc<CellSums>>,
 }
 
 /// The same region: the same balls and outer ball (whether the hierarchy is built yet is not
@@ -102,6 +105,7 @@ impl PartialEq for Bounds {
     fn eq(&self, other: &Bounds) -> bool {
         self.balls == other.balls && self.within == other.within
     }
+    // The active sets are not compared: they come with the cells, from the same model.
 }
 
 impl Bounds {
@@ -112,6 +116,7 @@ impl Bounds {
             tree: OnceLock::new(),
             balls,
             within: None,
+            cell_sums: None,
         }
     }
 
@@ -123,7 +128,20 @@ impl Bounds {
             tree: OnceLock::new(),
             balls,
             within: Some(within),
+            cell_sums: None,
         }
+    }
+
+    /// These bounds, their ball i around cell i of `sums` (see [`crate::cell_sums`]).
+    pub fn with_cell_sums(mut self, sums: CellSums) -> Bounds {
+        debug_assert_eq!(sums.len(), self.balls.len());
+        self.cell_sums = Some(Arc::new(sums));
+        self
+    }
+
+    /// The cells' active sets, for bounds made of a model's cells.
+    pub fn cell_sums(&self) -> Option<&CellSums> {
+        self.cell_sums.as_deref()
     }
 
     /// The ball the union is cut down to, if any.
@@ -179,12 +197,24 @@ impl Bounds {
         out: &mut Vec<Interval>,
     ) {
         let start = out.len();
+        self.for_each_chord_among(among, ray, range, |_, chord| out.push(chord));
+        merge_sorted_from(out, start);
+    }
+
+    /// [`Bounds::for_each_chord`] walking only the balls `among` (gathered for a cone that
+    /// holds `ray`, within the range they are complete to) where given.
+    pub fn for_each_chord_among(
+        &self,
+        among: Option<&BallTree>,
+        ray: &Ray,
+        range: Interval,
+        f: impl FnMut(u32, Interval),
+    ) {
         if let Some(range) = self.inside_outer(ray, range) {
             among
                 .unwrap_or_else(|| self.tree())
-                .for_each_chord(ray, range, |_, chord| out.push(chord));
+                .for_each_chord(ray, range, f);
         }
-        merge_sorted_from(out, start);
     }
 
     /// The balls some ray of `cone` may pass through, about `most` of them front to back

@@ -29,10 +29,14 @@
 //! a surface that needs more at the leaf size is bounded by cells twice as wide).
 
 use crate::bounds::{Ball, Bounds};
-use crate::engine::{InversePower, Span, TermSum, finite_mag, inverse_power_sum, sum_interval};
+use crate::cell_sums::{CellSums, grown};
+use crate::engine::{
+    InversePower, LeftOut, Span, TermSum, finite_mag, inverse_power_sum, sum_interval,
+};
 use crate::model::GseModel;
 use glam::DVec3;
 use gse_interval::Interval;
+use rayon::prelude::*;
 
 type PowerSum = TermSum<InversePower>;
 
@@ -89,7 +93,7 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
     // A surface too large for the cells at this size is tried again with cells twice as wide.
     let mut leaf = leaf_size(n) * g.size();
     while leaf <= far.radius {
-        let mut octree = Octree {
+        let fresh = || Octree {
             g: &g,
             far,
             leaf,
@@ -98,10 +102,26 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
             most: CELLS.max(CELLS_PER_POINT * n),
             most_work: WORK.max(WORK_PER_POINT * n),
             cells: Vec::new(),
+            sums: CellSums::default(),
+            visits: 0,
+            tag: 0,
+            parallel: true,
         };
-        octree.visit(far.centre - half, far.centre + half, &all, Interval::ZERO);
+        let (lo, hi) = (far.centre - half, far.centre + half);
+        let mut octree = fresh();
+        octree.visit(lo, hi, &all, Interval::ZERO, 0.0, 0, 0);
+        if octree.work >= octree.most_work || octree.cells.len() > octree.most {
+            // A cap was reached: which cells a subtree kept depends on the work before it, so
+            // the cells are built again in order (module docs, "the same cells").
+            octree = Octree {
+                parallel: false,
+                ..fresh()
+            };
+            octree.visit(lo, hi, &all, Interval::ZERO, 0.0, 0, 0);
+        }
         if octree.cells.len() <= octree.most {
-            return (!octree.cells.is_empty()).then(|| Bounds::within(octree.cells, far));
+            return (!octree.cells.is_empty())
+                .then(|| Bounds::within(octree.cells, far).with_cell_sums(octree.sums));
         }
         leaf *= 2.0;
     }
@@ -124,20 +144,45 @@ struct Octree<'a> {
     most_work: usize,
     /// The balls around the cells kept.
     cells: Vec<Ball>,
+    /// Their active sets.
+    sums: CellSums,
+    /// Visits that split so far (each one's number names its children's group), counted from
+    /// `tag` · 2⁴⁰.
+    visits: u64,
+    /// Which subtree this is: 0 for the whole tree, 8·t + k + 1 for child k of subtree t.
+    tag: u64,
+    /// Whether the top levels' subtrees are built on all threads.
+    parallel: bool,
 }
 
+/// The octree is split into 8^PARALLEL_DEPTH subtrees built on all threads.
+const PARALLEL_DEPTH: u32 = 2;
+
 impl Octree<'_> {
-    /// The cell [lo, hi] with the terms `active` still evaluated and the frozen terms' sum
-    /// `frozen`: proven free of surface, or kept, or split.
-    fn visit(&mut self, lo: DVec3, hi: DVec3, active: &[u32], frozen: Interval) {
+    /// The cell [lo, hi] with the terms `active` still evaluated, the frozen terms' sum
+    /// `frozen` and their gradients' bound `slope`, handed down by visit number `parent`:
+    /// proven free of surface, or kept, or split. Every range is over the cell's grown box
+    /// (see [`crate::cell_sums`]).
+    #[allow(clippy::too_many_arguments)]
+    fn visit(
+        &mut self,
+        lo: DVec3,
+        hi: DVec3,
+        active: &[u32],
+        frozen: Interval,
+        slope: f64,
+        parent: u64,
+        depth: u32,
+    ) {
         // Outside the far-field ball there is no surface.
         let nearest = self.far.centre.clamp(lo, hi);
         if (nearest - self.far.centre).length() > self.far.radius * (1.0 + 1e-9) {
             return;
         }
+        let (glo, ghi) = grown(lo, hi);
         let ranges: Vec<Span> = active
             .iter()
-            .map(|&i| self.g.cell_term(i as usize, lo, hi))
+            .map(|&i| self.g.cell_term(i as usize, glo, ghi))
             .collect();
         self.work += active.len();
         let (mut sum, mut mag) = ((0.0, 0.0), 0.0);
@@ -156,6 +201,12 @@ impl Octree<'_> {
         let size = hi - lo;
         if size.max_element() <= self.leaf || self.work >= self.most_work {
             self.keep(lo, hi);
+            let left_out = LeftOut {
+                lo: frozen.lo(),
+                hi: frozen.hi(),
+                gradient: slope,
+            };
+            self.sums.keep(lo, hi, active, left_out, parent);
             return;
         }
         // Freeze narrow terms while the frozen width stays below a share of how far the cell's
@@ -164,6 +215,7 @@ impl Octree<'_> {
         let mid = 0.5 * (here.lo().max(-f64::MAX) + here.hi().min(f64::MAX));
         let mut room = SHARE * mid.abs() - frozen.width();
         let (mut cold, mut cold_mag, mut cold_n) = ((0.0, 0.0), 0.0, 0);
+        let mut slope = slope;
         let mut still = Vec::with_capacity(active.len());
         for (&i, &(a, b)) in active.iter().zip(&ranges) {
             if b - a <= self.freeze && b - a <= room {
@@ -171,26 +223,58 @@ impl Octree<'_> {
                 cold = (cold.0 + a, cold.1 + b);
                 cold_mag += finite_mag(a, b);
                 cold_n += 1;
+                // Each addend rounded up by at most half an ulp of the sum: (1 + 2ε) per step
+                // more than covers it.
+                slope =
+                    (slope + self.g.cell_slope(i as usize, glo, ghi)) * (1.0 + 2.0 * f64::EPSILON);
             } else {
                 still.push(i);
             }
         }
         let cold = sum_interval(cold.0, cold.1, cold_mag, cold_n as f64);
         let frozen = frozen + cold;
+        self.visits += 1;
+        let me = (self.tag << 40) + self.visits;
         let mid = 0.5 * (lo + hi);
-        for octant in 0..8 {
+        let octant = |octant: u32| {
             let pick = |bit: u32, l: f64, m: f64, h: f64| {
                 if octant & bit == 0 { (l, m) } else { (m, h) }
             };
             let (x0, x1) = pick(1, lo.x, mid.x, hi.x);
             let (y0, y1) = pick(2, lo.y, mid.y, hi.y);
             let (z0, z1) = pick(4, lo.z, mid.z, hi.z);
-            self.visit(
-                DVec3::new(x0, y0, z0),
-                DVec3::new(x1, y1, z1),
-                &still,
-                frozen,
-            );
+            (DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1))
+        };
+        if self.parallel && depth < PARALLEL_DEPTH {
+            // Each octant a subtree of its own, on any thread, joined in octant order: the
+            // same cells, active sets and work as in order, while no cap is reached (see
+            // `cell_bounds`).
+            let subtrees: Vec<Octree> = (0..8u32)
+                .into_par_iter()
+                .map(|k| {
+                    let mut sub = Octree {
+                        work: 0,
+                        cells: Vec::new(),
+                        sums: CellSums::default(),
+                        visits: 0,
+                        tag: 8 * self.tag + u64::from(k) + 1,
+                        ..*self
+                    };
+                    let (l, h) = octant(k);
+                    sub.visit(l, h, &still, frozen, slope, me, depth + 1);
+                    sub
+                })
+                .collect();
+            for sub in subtrees {
+                self.work += sub.work;
+                self.cells.extend(sub.cells);
+                self.sums.append(sub.sums);
+            }
+        } else {
+            for k in 0..8 {
+                let (l, h) = octant(k);
+                self.visit(l, h, &still, frozen, slope, me, depth + 1);
+            }
         }
     }
 
@@ -240,6 +324,10 @@ mod tests {
                 most: CELLS,
                 most_work: WORK,
                 cells: Vec::new(),
+                sums: CellSums::default(),
+                visits: 0,
+                tag: 0,
+                parallel: false,
             };
             octree.keep(lo, hi);
             let b = octree.cells[0];

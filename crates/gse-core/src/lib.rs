@@ -33,6 +33,7 @@ pub mod beam;
 mod blinn;
 pub mod bounds;
 mod cell_bounds;
+pub mod cell_sums;
 mod compact;
 pub mod distance;
 pub mod engine;

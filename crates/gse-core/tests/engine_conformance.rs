@@ -493,6 +493,86 @@ fn the_atoms_a_ray_meets_give_the_whole_field_where_it_is_searched() {
     assert_none_failed(&tally.failures);
 }
 
+/// A model bounded by the octree's cells (`cell_bounds`), whose rays are searched cell by cell
+/// with each cell's active set (`gse_core::cell_sums`): 150 points in [−1, 1]³, a fifth of
+/// them negative, as `random1000` at about half its density.
+fn cell_model() -> Kind {
+    let mut rng = SplitMix64::new(150);
+    let points = (0..150)
+        .map(|i| {
+            let w = if i % 5 == 2 {
+                -0.3
+            } else {
+                rng.range(0.2, 1.0)
+            };
+            GravityPoint::new(uniform(&mut rng, 1.0), w).unwrap()
+        })
+        .collect();
+    let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
+    Kind {
+        name: "gse cells",
+        field: AnyField::Gse(GseModel::new(points, 0.15, shape, BumpFn::None).unwrap()),
+    }
+}
+
+/// A cell's active set (`CellSums::group`) with its left-out bound, over the chord of every
+/// ray through the cell's cube that is certified inside the cell's grown box, holds the whole
+/// field's reference — segment, slope, point and end values — on the chord and on short pieces
+/// of it. Fails if the restriction drops its left-out bound (the frozen terms' range) or that
+/// bound's slope.
+#[test]
+fn a_cells_active_set_gives_the_whole_field_inside_the_cell() {
+    let kind = cell_model();
+    let root = RootFn::of(&kind.field);
+    let bounds = kind.field.bounds().expect("bounded");
+    let sums = bounds.cell_sums().expect("bounded by cells");
+    let mut tally = Tally::default();
+    let (mut chords, mut certified, mut kept, mut total) = (0usize, 0usize, 0usize, 0usize);
+    let mut rng = SplitMix64::new(9);
+    let mut local = root.restricted(&[0]);
+    for distance in [4.0, 1e3] {
+        for ray in rays(&mut rng, 150, distance) {
+            let range = Interval::new(0.0, distance + 4.0).unwrap();
+            let mut cells = Vec::new();
+            bounds.for_each_chord(&ray, range, |i, _| {
+                cells.extend(sums.chord(i, &ray, range));
+            });
+            for cell in cells {
+                chords += 1;
+                let Some(group) = cell.group else { continue };
+                certified += 1;
+                let (active, left_out) = sums.group(group);
+                kept += active.len();
+                total += kind.field.len();
+                root.restrict_leaving_into(active, Some(left_out), &mut local);
+                let t = cell.chord;
+                check_segment(&kind, &root, &local, &ray, t, &mut tally);
+                let mid = t.lo() + 0.37 * t.width();
+                let piece = Interval::new(mid, (mid + 1e-3 * t.width()).min(t.hi())).unwrap();
+                check_segment(&kind, &root, &local, &ray, piece, &mut tally);
+            }
+        }
+    }
+    let checked = tally.checked;
+    println!(
+        "{checked} reference values checked on {certified} of {chords} chords; \
+         active terms {kept} of {total}"
+    );
+    assert!(
+        checked > 20_000,
+        "the reference decides most samples: {checked}"
+    );
+    assert!(
+        certified * 10 > chords * 9,
+        "rays near the model are certified inside their cells' grown boxes: {certified} of {chords}"
+    );
+    assert!(
+        kept * 5 < total,
+        "a cell's active set leaves most terms out: {kept} of {total}"
+    );
+    assert_none_failed(&tally.failures);
+}
+
 #[test]
 fn box_enclosures_hold_the_reference_inside_the_box() {
     let mut failures = Vec::new();

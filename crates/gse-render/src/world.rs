@@ -7,6 +7,7 @@ use glam::DVec3;
 use gse_core::ball_tree::{BallTree, Gathered};
 use gse_core::beam::Cone;
 use gse_core::bounds::merge_sorted;
+use gse_core::cell_sums::CellSums;
 use gse_core::scene::{Material, Scene};
 use gse_core::{AnyField, Ball, Bounds, Field, Ray, RootFn};
 use gse_interval::Interval;
@@ -285,7 +286,41 @@ impl World {
             // A compact-support object piece by piece with the atoms that meet each; any
             // other within its region with its whole root function, the region's balls those
             // the ray's cone gathered where it has them.
-            let found = if let (Some((k, reach)), false, Region::Proven(bounds)) =
+            let cells = match &o.region {
+                Region::Proven(b) => b.cell_sums().map(|sums| (b, sums)),
+                Region::Assumed(_) => None,
+            };
+            let found = if let Some((bounds, sums)) = cells {
+                // A cell-bounded model cell by cell with each cell's active set, where its
+                // cone gathered the cells with those up to where they are all it can meet.
+                let (near, far) = match gathered {
+                    Some((_, reach)) => split_at(limit, reach),
+                    None => (Interval::EMPTY, limit),
+                };
+                let mut found = None;
+                if !near.is_empty() {
+                    let k = gathered.map(|(k, _)| k);
+                    let among = k.and_then(|k| scratch.focus[k].among[i].take());
+                    let cells = Cells {
+                        bounds,
+                        sums,
+                        among: among.as_ref().map(|g| &g.tree),
+                    };
+                    found = trace_cells(&o.root, i, &cells, solver, ray, near, query, c, scratch);
+                    if let Some(k) = k {
+                        scratch.focus[k].among[i] = among;
+                    }
+                }
+                if found.is_none() && !far.is_empty() {
+                    let cells = Cells {
+                        bounds,
+                        sums,
+                        among: None,
+                    };
+                    found = trace_cells(&o.root, i, &cells, solver, ray, far, query, c, scratch);
+                }
+                found
+            } else if let (Some((k, reach)), false, Region::Proven(bounds)) =
                 (gathered, o.root.is_local(), &o.region)
             {
                 let (near, far) = split_at(limit, reach);
@@ -388,6 +423,91 @@ fn find_counting_terms(
     let found = solver.find(root, ray, segments, query, c);
     c.term_visits += (c.enclosures - before) * root.centres().len() as u64;
     found
+}
+
+/// A cell-bounded object's cells, their active sets, and the cells a ray's cone gathered.
+struct Cells<'a> {
+    bounds: &'a Bounds,
+    sums: &'a CellSums,
+    among: Option<&'a BallTree>,
+}
+
+/// Stands for "the whole sum" in place of a cell's group.
+const WHOLE: u32 = u32::MAX;
+
+/// Searches a ray through a cell-bounded object (see [`gse_core::cell_sums`]): its chords
+/// through the cells' cubes, front to back, each run of chords whose cells share an active set
+/// with that set's sum and what the others add ([`Solver::find_near`]); a chord not provably
+/// inside its cell's grown box with the whole sum. Each chord starts where the ones before it
+/// end, so the runs are disjoint and the first root found is the first along the ray; the
+/// chords cover every point of every kept cube along the ray, so no root is missed.
+#[allow(clippy::too_many_arguments)]
+fn trace_cells(
+    root: &RootFn,
+    object: usize,
+    cells: &Cells,
+    solver: &dyn Solver,
+    ray: &Ray,
+    range: Interval,
+    query: Query,
+    c: &mut Counters,
+    scratch: &mut Scratch,
+) -> Option<crate::solver::Root> {
+    let Scratch {
+        segments,
+        chords,
+        local,
+        ..
+    } = scratch;
+    chords.clear();
+    cells
+        .bounds
+        .for_each_chord_among(cells.among, ray, range, |i, _| {
+            if let Some(cell) = cells.sums.chord(i, ray, range) {
+                chords.push((cell.group.unwrap_or(WHOLE), cell.chord));
+            }
+        });
+    chords.sort_unstable_by(|a, b| a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0)));
+    let mut search = |group: u32, segments: &[Interval], c: &mut Counters| {
+        if group == WHOLE {
+            return find_counting_terms(solver, root, ray, segments, query, c);
+        }
+        let (active, left_out) = cells.sums.group(group);
+        let piece = match &mut local[object] {
+            Some(l) => {
+                root.restrict_leaving_into(active, Some(left_out), l);
+                &*l
+            }
+            slot @ None => &*slot.insert(root.restricted_leaving(active, Some(left_out))),
+        };
+        solver.find_near(piece, root, ray, segments, query, c)
+    };
+    let mut covered = f64::NEG_INFINITY;
+    let mut current = WHOLE;
+    segments.clear();
+    for &(group, t) in chords.iter() {
+        if t.hi() <= covered {
+            continue;
+        }
+        let t = Interval::new(t.lo().max(covered), t.hi()).unwrap_or(t);
+        if group != current && !segments.is_empty() {
+            if let Some(hit) = search(current, segments, c) {
+                return Some(hit);
+            }
+            segments.clear();
+        }
+        current = group;
+        match segments.last_mut() {
+            Some(last) if last.hi() >= t.lo() => *last = last.hull(t),
+            _ => segments.push(t),
+        }
+        covered = t.hi();
+    }
+    if segments.is_empty() {
+        None
+    } else {
+        search(current, segments, c)
+    }
 }
 
 /// How many atoms' chords start in each piece of a ray that [`trace_pieces`] searches.

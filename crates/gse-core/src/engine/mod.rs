@@ -230,16 +230,29 @@ impl RootFn {
     /// the same family; with what the others add outside their balls ([`LeftOut`]) where that
     /// is not 0. A root function without per-atom terms is copied whole.
     pub fn restrict_into(&self, active: &[u32], out: &mut RootFn) {
-        let left_out = self.left_out();
+        self.restrict_leaving_into(active, self.left_out(), out);
+    }
+
+    /// [`RootFn::restrict_into`], the terms left out adding `left_out` (a cell's, from
+    /// [`crate::cell_sums`]) instead of what the atoms' balls leave out.
+    pub fn restrict_leaving_into(
+        &self,
+        active: &[u32],
+        left_out: Option<LeftOut>,
+        out: &mut RootFn,
+    ) {
+        fn into<S: TermShape>(s: &TermSum<S>, a: &[u32], l: Option<LeftOut>, o: &mut TermSum<S>) {
+            s.restrict_into(a, o);
+            o.set_left_out(l);
+        }
         match (&self.kind, &mut out.kind) {
-            (Kind::Wyvill(s), Kind::Wyvill(o)) => s.restrict_into(active, o),
-            (Kind::PovBlob(s), Kind::PovBlob(o)) => s.restrict_into(active, o),
-            (Kind::Blinn(s), Kind::Blinn(o)) => {
-                s.restrict_into(active, o);
-                o.set_left_out(left_out);
-            }
+            (Kind::InversePower(s), Kind::InversePower(o)) => into(s, active, left_out, o),
+            (Kind::Linear(s), Kind::Linear(o)) => into(s, active, left_out, o),
+            (Kind::Blinn(s), Kind::Blinn(o)) => into(s, active, left_out, o),
+            (Kind::Wyvill(s), Kind::Wyvill(o)) => into(s, active, left_out, o),
+            (Kind::PovBlob(s), Kind::PovBlob(o)) => into(s, active, left_out, o),
             _ => {
-                *out = self.restricted(active);
+                *out = self.restricted_leaving(active, left_out);
                 return;
             }
         }
@@ -252,13 +265,19 @@ impl RootFn {
 
     /// [`RootFn::restrict_into`] a new root function.
     pub fn restricted(&self, active: &[u32]) -> RootFn {
+        self.restricted_leaving(active, self.left_out())
+    }
+
+    /// [`RootFn::restrict_leaving_into`] a new root function.
+    pub fn restricted_leaving(&self, active: &[u32], left_out: Option<LeftOut>) -> RootFn {
         fn only<S: TermShape>(s: &TermSum<S>, active: &[u32], l: Option<LeftOut>) -> TermSum<S> {
             let mut out = s.restricted(active);
             out.set_left_out(l);
             out
         }
-        let left_out = self.left_out();
         let kind = match &self.kind {
+            Kind::InversePower(s) => Kind::InversePower(only(s, active, left_out)),
+            Kind::Linear(s) => Kind::Linear(only(s, active, left_out)),
             Kind::Wyvill(s) => Kind::Wyvill(only(s, active, left_out)),
             Kind::PovBlob(s) => Kind::PovBlob(only(s, active, left_out)),
             Kind::Blinn(s) => Kind::Blinn(only(s, active, left_out)),
@@ -330,7 +349,10 @@ impl RootFn {
 
     /// S enclosed at the exact parameter `t`: certifies a segment end's sign.
     pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
-        on_term_sum!(&self.kind, s => s.value_enclosure(ray, t),
+        on_term_sum!(&self.kind, s => simd::widest(
+                #[inline(always)]
+                || s.value_enclosure(ray, t),
+            ),
             Kind::Gse(s) => s.value_enclosure(ray, t),
             Kind::Field(f) | Kind::Reference(f) => f.value_enclosure(ray, t),
         )

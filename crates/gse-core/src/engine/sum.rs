@@ -1322,6 +1322,21 @@ impl TermSum<super::InversePower> {
         scaled(self.weights[i], self.value_range(i, a, b))
     }
 
+    /// An upper bound of the length of term `i`'s gradient over the axis-aligned box [lo, hi]:
+    /// |w_i| · max |h'| over the box's argument range / d, the product rounded up by far more
+    /// than its two roundings (+∞ where h' is unbounded there).
+    pub(crate) fn cell_slope(&self, i: usize, lo: DVec3, hi: DVec3) -> f64 {
+        let (a, b) = self.cell_arg(i, lo, hi);
+        let (_, (dlo, dhi)) = self.shape.ranges((), a, b);
+        let m = dlo.abs().max(dhi.abs()) * self.weights[i].abs() * self.inv_unit[i];
+        // Three rounded products and 1/d rounded: (1 + U)⁴ < 1 + 8U, and the last product.
+        if m.is_nan() {
+            f64::INFINITY
+        } else {
+            m * (1.0 + 8.0 * U)
+        }
+    }
+
     /// h at a world distance `u`: h(u / d).
     pub(crate) fn h(&self, u: f64) -> f64 {
         self.shape.h(u * self.inv_unit[0])

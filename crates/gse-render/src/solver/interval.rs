@@ -14,7 +14,7 @@
 //! An empty enclosure (F undefined on the segment: only exactly at a gravity point) decides
 //! nothing, at a segment's ends as over the segment: the segment is split like an undecided one.
 
-use super::{Query, Resolution, Root, Solver, refine};
+use super::{Query, Resolution, Root, Solver, refine, refine_near};
 use crate::counters::Counters;
 use gse_core::{Ray, RootFn};
 use gse_interval::Interval;
@@ -70,9 +70,15 @@ impl IntervalSolver {
         }
     }
 
+    /// The first root in `segment`, searched with `field`; where `whole` is given, `field` is
+    /// its restriction ([`Solver::find_near`]): each segment `field` leaves undecided, and each
+    /// monotone one whose ends' signs it cannot tell, is enclosed again with `whole`, and roots
+    /// are refined with `whole`. Then the terms of every enclosure are counted here.
+    #[allow(clippy::too_many_arguments)]
     fn isolate(
         &self,
         field: &RootFn,
+        whole: Option<&RootFn>,
         ray: &Ray,
         segment: Interval,
         res: (Resolution, Resolution),
@@ -93,20 +99,18 @@ impl IntervalSolver {
                     certified: false,
                 });
             }
-            *work += 1;
-            c.enclosures += 1;
-            let e = field.enclose(ray, t);
-            // An empty enclosure means F is undefined somewhere on T (a singular point, which
-            // only a degenerate segment can be): treat it as undecided, never as "no root".
-            if !e.f.is_empty() && !e.f.contains(0.0) {
-                continue;
+            let mut step = self.decide(field, whole, ray, t, refinement, work, c);
+            if let (Step::Split, Some(whole)) = (&step, whole) {
+                step = self.decide(whole, None, ray, t, refinement, work, c);
+                c.term_visits += whole.centres().len() as u64;
             }
-            if self.monotone_shortcut && !e.df.is_empty() && !e.df.contains(0.0) {
-                match self.monotone(field, ray, t, e.ends, refinement, work, c) {
-                    Ends::Root(root) => return Some(root),
-                    Ends::None => continue,
-                    Ends::Undecided => {}
-                }
+            if whole.is_some() {
+                c.term_visits += field.centres().len() as u64;
+            }
+            match step {
+                Step::Empty => continue,
+                Step::Root(root) => return Some(root),
+                Step::Split => {}
             }
             if t.width() <= isolation.at(t.hi()) || depth >= MAX_DEPTH {
                 return Some(Root {
@@ -122,12 +126,46 @@ impl IntervalSolver {
         None
     }
 
+    /// What one enclosure of `field` over `t` decides: no root, a root (refined with `whole`
+    /// where given, else with `field`), or nothing.
+    #[allow(clippy::too_many_arguments)]
+    fn decide(
+        &self,
+        field: &RootFn,
+        whole: Option<&RootFn>,
+        ray: &Ray,
+        t: Interval,
+        refinement: Resolution,
+        work: &mut u64,
+        c: &mut Counters,
+    ) -> Step {
+        *work += 1;
+        c.enclosures += 1;
+        let e = field.enclose(ray, t);
+        // An empty enclosure means F is undefined somewhere on T (a singular point, which
+        // only a degenerate segment can be): treat it as undecided, never as "no root".
+        if !e.f.is_empty() && !e.f.contains(0.0) {
+            return Step::Empty;
+        }
+        if self.monotone_shortcut && !e.df.is_empty() && !e.df.contains(0.0) {
+            match self.monotone(field, whole, ray, t, e.ends, refinement, work, c) {
+                Ends::Root(root) => return Step::Root(root),
+                Ends::None => return Step::Empty,
+                Ends::Undecided => {}
+            }
+        }
+        Step::Split
+    }
+
     /// On a segment where F is monotone: the root, if the ends' signs differ. The ends' values
-    /// are taken from the segment's enclosure when it computed them.
+    /// are taken from the segment's enclosure when it computed them. With `whole` (`field` a
+    /// restriction of it), an end whose sign `field` cannot tell decides nothing, and the root
+    /// is refined with `whole`.
     #[allow(clippy::too_many_arguments)]
     fn monotone(
         &self,
         field: &RootFn,
+        whole: Option<&RootFn>,
         ray: &Ray,
         t: Interval,
         ends: Option<(Interval, Interval)>,
@@ -138,6 +176,24 @@ impl IntervalSolver {
         let (a, b) = (t.lo(), t.hi());
         let (ea, eb) =
             ends.unwrap_or_else(|| (field.value_enclosure(ray, a), field.value_enclosure(ray, b)));
+        if ea.is_empty() || eb.is_empty() {
+            return Ends::Undecided;
+        }
+        // A restriction's end enclosure that holds 0 may do so only through its bound (a shadow
+        // ray starts on the surface, where F is about 0): that end's sign is taken from `whole`.
+        let (ea, eb) = match whole {
+            Some(whole) => {
+                let mut certain = |e: Interval, t: f64| {
+                    if !e.contains(0.0) {
+                        return e;
+                    }
+                    c.term_visits += whole.centres().len() as u64;
+                    whole.value_enclosure(ray, t)
+                };
+                (certain(ea, a), certain(eb, b))
+            }
+            None => (ea, eb),
+        };
         if ea.is_empty() || eb.is_empty() {
             return Ends::Undecided;
         }
@@ -159,6 +215,7 @@ impl IntervalSolver {
             })
         };
         match (sign(ea), sign(eb)) {
+            // A restriction's enclosure holds 0 also where only its bound does.
             (0, _) => at(a),
             (_, 0) => at(b),
             (sa, sb) if sa != sb => {
@@ -168,13 +225,26 @@ impl IntervalSolver {
                 let (fa, fb) = (ea.mid(), eb.mid());
                 let budget = self.work_cap.saturating_sub(*work);
                 let before = c.refinement_steps;
-                let t = refine(field, ray, (a, fa), (b, fb), res, budget, c);
+                let t = match whole {
+                    Some(whole) => refine_near(field, whole, ray, (a, fa), (b, fb), res, budget, c),
+                    None => refine(field, ray, (a, fa), (b, fb), res, budget, c),
+                };
                 *work += c.refinement_steps - before;
                 Ends::Root(Root { t, certified: true })
             }
             _ => Ends::None,
         }
     }
+}
+
+/// What one enclosure decides about a segment.
+enum Step {
+    /// No root in it.
+    Empty,
+    /// Its first root.
+    Root(Root),
+    /// Nothing: split it.
+    Split,
 }
 
 /// A segment whose end is more than this many times its start is split geometrically: 2⁴⁰,
@@ -220,7 +290,27 @@ impl Solver for IntervalSolver {
         // "any" is satisfied by the same search.
         segments
             .iter()
-            .find_map(|&s| self.isolate(field, ray, s, res, &mut work, c))
+            .find_map(|&s| self.isolate(field, None, ray, s, res, &mut work, c))
+    }
+
+    fn find_near(
+        &self,
+        near: &RootFn,
+        whole: &RootFn,
+        ray: &Ray,
+        segments: &[Interval],
+        _query: Query,
+        c: &mut Counters,
+    ) -> Option<Root> {
+        // The whole's feature size and tolerances: a restriction has the same.
+        let res = (
+            Resolution::new(whole, ray, self.tolerance),
+            Resolution::new(whole, ray, self.refine_tolerance),
+        );
+        let mut work = 0;
+        segments
+            .iter()
+            .find_map(|&s| self.isolate(near, Some(whole), ray, s, res, &mut work, c))
     }
 }
 
@@ -257,7 +347,7 @@ mod tests {
         let (mut work, mut c) = (0, Counters::default());
         let seg = Interval::new(2.0, 2.6).unwrap();
         assert!(matches!(
-            solver.monotone(&field, &ray, seg, None, res, &mut work, &mut c),
+            solver.monotone(&field, None, &ray, seg, None, res, &mut work, &mut c),
             Ends::Undecided
         ));
         // The search goes on past the point to where the ray leaves the blob (F < 0 inside,

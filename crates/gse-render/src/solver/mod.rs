@@ -33,7 +33,7 @@ mod refine;
 pub use blinn::BlinnSolver;
 pub use interval::IntervalSolver;
 pub use march::MarchSolver;
-pub use refine::refine;
+pub use refine::{refine, refine_near};
 
 use crate::counters::Counters;
 use gse_core::{Ray, RootFn};
@@ -74,6 +74,27 @@ pub trait Solver: Send + Sync {
         query: Query,
         counters: &mut Counters,
     ) -> Option<Root>;
+
+    /// [`Solver::find`] for `whole`, with `near` — `whole` restricted to some of its terms,
+    /// what the others add bounded by a [`gse_core::engine::LeftOut`] that holds throughout
+    /// `segments` — tried first wherever it can decide: its enclosures hold `whole`'s, but
+    /// they are wider by the bound, which does not shrink with the segment. The default
+    /// searches with `whole` alone. Adds the terms every enclosure sums to the counters.
+    fn find_near(
+        &self,
+        near: &RootFn,
+        whole: &RootFn,
+        ray: &Ray,
+        segments: &[Interval],
+        query: Query,
+        counters: &mut Counters,
+    ) -> Option<Root> {
+        let _ = near;
+        let before = counters.enclosures;
+        let found = self.find(whole, ray, segments, query, counters);
+        counters.term_visits += (counters.enclosures - before) * whole.centres().len() as u64;
+        found
+    }
 }
 
 /// The lengths a search along one ray resolves, from the object's feature size and the ray.

@@ -19,6 +19,88 @@ const MAX_STEPS: u64 = 100;
 pub fn refine(
     field: &RootFn,
     ray: &Ray,
+    a: (f64, f64),
+    b: (f64, f64),
+    res: Resolution,
+    budget: u64,
+    counters: &mut Counters,
+) -> f64 {
+    refine_with(|t| field.along(ray, t), a, b, res, budget, counters)
+}
+
+/// [`refine`] for `whole` with `near` (its restriction to some terms, the others adding a
+/// smooth remainder R) doing most of the work: one value of `whole` at the first regula falsi
+/// point t₀ gives R(t₀) and R'(t₀), and the root of N(t) + R(t₀) + R'(t₀)(t − t₀) — near's
+/// terms only — is refined as [`refine`] does; Newton steps with `whole` from there finish
+/// it (the remainder's curvature over the bracket moves that root far less than the bracket's
+/// width, so one step usually lands within the tolerance). Should they leave the bracket —
+/// which only `whole`'s own values narrow — or not settle in three steps, [`refine`] with
+/// `whole` takes over from the bracket. So a hit costs two of `whole`'s values, not six.
+#[allow(clippy::too_many_arguments)]
+pub fn refine_near(
+    near: &RootFn,
+    whole: &RootFn,
+    ray: &Ray,
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    res: Resolution,
+    budget: u64,
+    counters: &mut Counters,
+) -> f64 {
+    if fa == 0.0 || fb == 0.0 || fa.signum() == fb.signum() || budget < 8 {
+        return refine(whole, ray, (a, fa), (b, fb), res, budget, counters);
+    }
+    let start = counters.refinement_steps;
+    let t0 = falsi(a, fa, b, fb);
+    let (w0, dw0) = whole.along(ray, t0);
+    let (n0, dn0) = near.along(ray, t0);
+    counters.refinement_steps += 1;
+    let (r0, dr0) = (w0 - n0, dw0 - dn0);
+    if w0 == 0.0 {
+        return t0;
+    }
+    if w0.is_finite() && r0.is_finite() && dr0.is_finite() {
+        if w0.signum() == fa.signum() {
+            (a, fa) = (t0, w0);
+        } else {
+            (b, fb) = (t0, w0);
+        }
+        let model = |t: f64| {
+            let (n, dn) = near.along(ray, t);
+            (n + r0 + dr0 * (t - t0), dn + dr0)
+        };
+        let mut t = refine_with(model, (a, fa), (b, fb), res, budget / 2, counters);
+        for _ in 0..3 {
+            let (w, dw) = whole.along(ray, t);
+            counters.refinement_steps += 1;
+            if w == 0.0 {
+                return t;
+            }
+            if !(w.is_finite() && dw.is_finite() && dw != 0.0) {
+                break;
+            }
+            if w.signum() == fa.signum() {
+                (a, fa) = (t, w);
+            } else {
+                (b, fb) = (t, w);
+            }
+            let newton = t - w / dw;
+            if !(newton >= a && newton <= b) {
+                break;
+            }
+            if (newton - t).abs() <= res.at(b) {
+                return newton;
+            }
+            t = newton;
+        }
+    }
+    let left = budget.saturating_sub(counters.refinement_steps - start);
+    refine(whole, ray, (a, fa), (b, fb), res, left, counters)
+}
+
+/// [`refine`] with F's value and derivative at t from `along`.
+fn refine_with(
+    mut along: impl FnMut(f64) -> (f64, f64),
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),
     res: Resolution,
@@ -44,7 +126,7 @@ pub fn refine(
         if b - a <= tolerance {
             break;
         }
-        let (f, df) = field.along(ray, t);
+        let (f, df) = along(t);
         counters.refinement_steps += 1;
         if f == 0.0 {
             return t;

@@ -1,0 +1,289 @@
+//! Per-cell active sets of a cell-bounded GSE model: for each cell the octree of
+//! [`crate::cell_bounds`] kept, the terms still evaluated there and what every other term adds
+//! over it, so that a ray search inside the cell sums a few dozen terms instead of all n.
+//!
+//! **What a cell's sum leaves out.** The octree freezes a term in a cell once its range over
+//! the cell is narrow (module docs of `cell_bounds`): that range holds over every cell beneath,
+//! so the frozen terms of a kept cell together lie in the interval its parent handed down. Each
+//! frozen term's gradient is also bounded over the cell it froze in (|w|·max|h'|/d, rounded up),
+//! and the bounds are summed rounding up. A cell's [`LeftOut`] is both: a restricted sum with it
+//! encloses the whole sum's value and slope wherever the ray is inside the cell.
+//!
+//! **Where that holds.** The octree evaluates every term over its cells grown by [`GROWTH`] of
+//! their width on each side (the same rounded box here and there; rounding is monotone, so a
+//! cell's grown box lies in each of its ancestors'). [`CellSums::chord`] gives the part of a ray
+//! inside a kept cell's cube, rounded outward (no point of the cube is missed), and says
+//! whether that part is also provably inside the grown box (its ends computed rounding inward
+//! for the grown box): only then may the cell's restricted sum stand for the whole. A chord
+//! that is not (a ray from 10¹² away, whose rounding exceeds the growth) is searched with the
+//! whole sum.
+
+use crate::engine::LeftOut;
+use crate::ray::Ray;
+use glam::DVec3;
+use gse_interval::Interval;
+
+/// How far, as a fraction of a cell's widest side, the octree's cells are grown on every side
+/// for the ranges it proves: far more than the rounding of a ray's chord through a cell near
+/// the origin, far less than changes any range.
+pub(crate) const GROWTH: f64 = 1e-9;
+
+/// The grown box of the cell [lo, hi] (see the module docs), as the octree evaluates it.
+pub(crate) fn grown(lo: DVec3, hi: DVec3) -> (DVec3, DVec3) {
+    let m = GROWTH * (hi - lo).max_element();
+    (lo - DVec3::splat(m), hi + DVec3::splat(m))
+}
+
+/// The kept cells' active sets, cell i for the bounds' ball i. See the module docs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CellSums {
+    cells: Vec<Cell>,
+    groups: Vec<Group>,
+    /// The groups' active terms, one run each.
+    terms: Vec<u32>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Cell {
+    lo: DVec3,
+    hi: DVec3,
+    group: u32,
+}
+
+/// The active set and left-out bound that the kept children of one octree cell share.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Group {
+    start: u32,
+    end: u32,
+    left_out: LeftOut,
+    /// Which octree visit made it: siblings kept one after another share it.
+    parent: u64,
+}
+
+/// A ray's chord through a kept cell's cube.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellChord {
+    /// Every t at which the ray is in the cube (and within the range asked for).
+    pub chord: Interval,
+    /// The cell's group, when the chord provably lies inside its grown box (module docs);
+    /// `None`: search it with the whole sum.
+    pub group: Option<u32>,
+}
+
+impl CellSums {
+    /// Keeps the cell [lo, hi] with the `active` terms and `left_out` bound its parent (octree
+    /// visit number `parent`) handed down.
+    pub(crate) fn keep(
+        &mut self,
+        lo: DVec3,
+        hi: DVec3,
+        active: &[u32],
+        left_out: LeftOut,
+        parent: u64,
+    ) {
+        let group = match self.groups.last() {
+            Some(g) if g.parent == parent => self.groups.len() - 1,
+            _ => {
+                let start = self.terms.len() as u32;
+                self.terms.extend_from_slice(active);
+                self.groups.push(Group {
+                    start,
+                    end: self.terms.len() as u32,
+                    left_out,
+                    parent,
+                });
+                self.groups.len() - 1
+            }
+        };
+        self.cells.push(Cell {
+            lo,
+            hi,
+            group: group as u32,
+        });
+    }
+
+    /// Appends `other`'s cells after these, each with its own group.
+    pub(crate) fn append(&mut self, other: CellSums) {
+        let (groups, terms) = (self.groups.len() as u32, self.terms.len() as u32);
+        self.cells.extend(other.cells.into_iter().map(|c| Cell {
+            group: c.group + groups,
+            ..c
+        }));
+        self.groups.extend(other.groups.into_iter().map(|g| Group {
+            start: g.start + terms,
+            end: g.end + terms,
+            ..g
+        }));
+        self.terms.extend(other.terms);
+    }
+
+    /// How many cells.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    /// How many groups of cells share an active set.
+    pub fn groups(&self) -> usize {
+        self.groups.len()
+    }
+
+    /// The active terms of group `g` (ascending) and what the others add.
+    pub fn group(&self, g: u32) -> (&[u32], LeftOut) {
+        let g = &self.groups[g as usize];
+        (&self.terms[g.start as usize..g.end as usize], g.left_out)
+    }
+
+    /// The bytes the active sets take, with the cells.
+    pub fn bytes(&self) -> usize {
+        self.cells.len() * size_of::<Cell>()
+            + self.groups.len() * size_of::<Group>()
+            + self.terms.len() * size_of::<u32>()
+    }
+
+    /// The chord of `ray` through cell `i`'s cube within `range`, if it meets it (module docs).
+    pub fn chord(&self, i: u32, ray: &Ray, range: Interval) -> Option<CellChord> {
+        let cell = &self.cells[i as usize];
+        let (glo, ghi) = grown(cell.lo, cell.hi);
+        // (enter, exit) rounded outward for the cube, (inner enter, inner exit) inward for the
+        // grown box.
+        let (mut enter, mut exit) = (range.lo(), range.hi());
+        let (mut inner_enter, mut inner_exit) = (f64::NEG_INFINITY, f64::INFINITY);
+        for k in 0..3 {
+            let (o, v) = (ray.origin[k], ray.dir[k]);
+            if v == 0.0 {
+                // Parallel to the faces: inside the slab throughout or never.
+                if o < cell.lo[k] || o > cell.hi[k] {
+                    return None;
+                }
+                continue;
+            }
+            let at = |face: f64| (Interval::point(face) - Interval::point(o)) / Interval::point(v);
+            let (mut a, mut b) = (at(cell.lo[k]), at(cell.hi[k]));
+            let (mut ga, mut gb) = (at(glo[k]), at(ghi[k]));
+            if v < 0.0 {
+                (a, b) = (b, a);
+                (ga, gb) = (gb, ga);
+            }
+            enter = enter.max(a.lo());
+            exit = exit.min(b.hi());
+            inner_enter = inner_enter.max(ga.hi());
+            inner_exit = inner_exit.min(gb.lo());
+        }
+        if enter.is_nan() || exit.is_nan() || enter > exit {
+            return None;
+        }
+        let inside = enter >= inner_enter && exit <= inner_exit;
+        Some(CellChord {
+            chord: Interval::new(enter, exit).ok()?,
+            group: inside.then_some(cell.group),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// The exact point x(t) = o + t·v, coordinate by coordinate, as intervals.
+    fn exact(ray: &Ray, t: f64) -> [Interval; 3] {
+        std::array::from_fn(|k| {
+            Interval::point(ray.origin[k]) + Interval::point(t) * Interval::point(ray.dir[k])
+        })
+    }
+
+    fn random_cell(rng: &mut SplitMix64, offset: f64) -> CellSums {
+        let size = 10f64.powf(rng.range(-4.0, 0.0));
+        let lo = DVec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        ) * offset;
+        let hi = lo + DVec3::new(rng.range(0.5, 1.0), rng.range(0.5, 1.0), 1.0) * size;
+        let mut sums = CellSums::default();
+        let none = LeftOut {
+            lo: 0.0,
+            hi: 0.0,
+            gradient: 0.0,
+        };
+        sums.keep(lo, hi, &[], none, 1);
+        sums
+    }
+
+    /// Through cells 10⁻⁴ to 1 across, from rays near them and 10⁶ away (some along an axis):
+    /// every t at which the ray is certainly inside the cube lies in the chord, and where the
+    /// chord is certified, no t of it has the ray certainly outside the grown box. Rays near
+    /// the cells are certified.
+    #[test]
+    fn a_chord_holds_the_cube_and_lies_in_the_grown_box() {
+        let mut rng = SplitMix64::new(5);
+        let (mut certified, mut near) = (0, 0);
+        for case in 0..3000 {
+            let sums = random_cell(&mut rng, 1.0);
+            let cell = sums.cells[0];
+            let centre = 0.5 * (cell.lo + cell.hi);
+            let distance = if case % 3 == 0 { 1e6 } else { 3.0 };
+            let mut dir = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            )
+            .normalize_or(DVec3::X);
+            if case % 7 == 0 {
+                dir.y = 0.0;
+            }
+            let aim = centre + (cell.hi - cell.lo) * rng.range(-0.6, 0.6);
+            let ray = Ray::new(aim - distance * dir, dir);
+            let range = Interval::new(0.0, f64::INFINITY).unwrap();
+            let chord = sums.chord(0, &ray, range);
+            if distance < 10.0 && chord.is_some() {
+                near += 1;
+                certified += usize::from(chord.is_some_and(|c| c.group.is_some()));
+            }
+            let (glo, ghi) = grown(cell.lo, cell.hi);
+            let width = (cell.hi - cell.lo).length();
+            for i in 0..=200 {
+                let t = distance - width + 2.0 * width * i as f64 / 200.0;
+                let x = exact(&ray, t);
+                let inside = (0..3).all(|k| x[k].lo() >= cell.lo[k] && x[k].hi() <= cell.hi[k]);
+                let outside_grown = (0..3).any(|k| x[k].hi() < glo[k] || x[k].lo() > ghi[k]);
+                match chord {
+                    None => assert!(!inside, "t = {t} inside {cell:?} but no chord for {ray:?}"),
+                    Some(c) => {
+                        assert!(
+                            !inside || c.chord.contains(t),
+                            "t = {t} inside {cell:?} but not in {c:?}, {ray:?}"
+                        );
+                        assert!(
+                            !(c.group.is_some() && c.chord.contains(t) && outside_grown),
+                            "t = {t} of certified {c:?} outside the grown box of {cell:?}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(near > 1000 && certified == near, "{certified} of {near}");
+    }
+
+    /// A ray from 10¹⁵ away rounds by more than a small cell's growth: its chord is not
+    /// certified, and is searched with the whole sum.
+    #[test]
+    fn a_ray_from_very_far_is_not_certified() {
+        let mut rng = SplitMix64::new(6);
+        let mut some = 0;
+        for _ in 0..200 {
+            let sums = random_cell(&mut rng, 1.0);
+            let cell = sums.cells[0];
+            let dir = DVec3::new(0.6, 0.64, 0.48);
+            let ray = Ray::new(0.5 * (cell.lo + cell.hi) - 1e15 * dir, dir);
+            let chord = sums.chord(0, &ray, Interval::new(0.0, f64::INFINITY).unwrap());
+            some += usize::from(chord.is_some_and(|c| c.group.is_some()));
+        }
+        assert_eq!(some, 0);
+    }
+}
