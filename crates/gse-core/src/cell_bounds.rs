@@ -9,13 +9,19 @@
 //!
 //! **The proof.** The root function G = Σ φ_i h(d_i/d) (see [`crate::engine::InversePower`]) is
 //! enclosed over an axis-aligned cell from each term's range over the cell's distance range
-//! ([`TermSum::cell_term`], rounded outward; summed with the engine's bound of the sum's
-//! rounding). Where the enclosure excludes 0, the cell holds no surface. Starting from the cube
-//! around the far-field ball (outside which G ≠ 0), every cell whose enclosure holds 0 is split
-//! into eight, down to cells 1/16 to 1/2 of d across (finer for more points); the cells left are the bound, each as the ball
-//! around it (its half-diagonal grown by 10⁻¹² relative plus 10⁻¹⁵ of its coordinates, more
-//! than the roundings of its centre and diagonal). The surface lies in their union, inside the
+//! (`TermSum::cell_terms`, four terms at a time, rounded outward;
+//! summed with the engine's bound of the sum's rounding), over the cell grown by 10⁻⁹ of its
+//! width on each side ([`crate::cell_sums::GROWTH`]). Where the enclosure excludes 0, the cell
+//! holds no surface. Starting from the cube around the far-field ball (outside which G ≠ 0),
+//! every cell whose enclosure holds 0 is split into eight, down to cells 1/8 to 1/2 of d
+//! across (finer for more points); the cells left are the bound, each as the ball around it
+//! (its half-diagonal grown by 10⁻¹² relative plus 10⁻¹⁵ of its coordinates, more than the
+//! roundings of its centre and diagonal). The surface lies in their union, inside the
 //! far-field ball.
+//!
+//! **Active sets.** Each kept cell also keeps the terms its parent still evaluated and what its
+//! frozen terms add over it, value and gradient ([`CellSums`]): a ray inside the cell is
+//! searched with those few terms (module docs of [`crate::cell_sums`]).
 //!
 //! **Speed.** A term's range over a cell holds its range over every cell inside it, so a term
 //! whose range over a cell is already narrow (below [`FREEZE`] of the model's scale, shared out
@@ -27,6 +33,11 @@
 //! work is capped ([`WORK`] term evaluations, or 5,000 a point: past it, every cell still holding 0 is kept as it
 //! is, which is sound, only looser), and so is the number of cells ([`CELLS`], or 160 a point:
 //! a surface that needs more at the leaf size is bounded by cells twice as wide).
+//!
+//! **The same cells on any number of threads.** The top two levels' 64 subtrees are built on
+//! all threads, each with its own counts, and joined in octant order. While neither cap is
+//! reached, the cells kept are those of one visit in order (a cap is only ever checked
+//! against counts no larger than the total). Where one is, the tree is built again in order.
 
 use crate::bounds::{Ball, Bounds};
 use crate::cell_sums::{CellSums, grown};
@@ -60,10 +71,12 @@ const CELLS: usize = 300_000;
 const CELLS_PER_POINT: usize = 160;
 
 /// How many d across the deepest cells are, for a model of `n` weighted points: finer the more
-/// points each enclosure sums (and so the dearer each searched ray), 2/√n between 1/16 and 1/2
-/// (`random1000`'s 1,000 points: 1/16, where its blobs are about 1/6 d across).
+/// points (each cell's active set and left-out bound then cover fewer of them), 4/√n between
+/// 1/8 and 1/2. For `random1000`'s 1,000 points, whose blobs are about 1/6 d across: 1/8
+/// (1/16 before the cells had active sets; with them, 1/8 took 13 % fewer instructions at 256²
+/// with shadows than 1/16, and 1/4 11 % fewer, the images byte-identical).
 fn leaf_size(n: usize) -> f64 {
-    (2.0 / (n as f64).sqrt()).clamp(1.0 / 16.0, 0.5)
+    (4.0 / (n as f64).sqrt()).clamp(1.0 / 8.0, 0.5)
 }
 
 /// The bounds of the module docs for `model` (an `inverse-power` model without bumps), inside
@@ -112,7 +125,8 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
         octree.visit(lo, hi, &all, Interval::ZERO, 0.0, 0, 0);
         if octree.work >= octree.most_work || octree.cells.len() > octree.most {
             // A cap was reached: which cells a subtree kept depends on the work before it, so
-            // the cells are built again in order (module docs, "the same cells").
+            // the cells are built again in order (module docs, "the same cells on any number
+            // of threads").
             octree = Octree {
                 parallel: false,
                 ..fresh()
@@ -180,10 +194,8 @@ impl Octree<'_> {
             return;
         }
         let (glo, ghi) = grown(lo, hi);
-        let ranges: Vec<Span> = active
-            .iter()
-            .map(|&i| self.g.cell_term(i as usize, glo, ghi))
-            .collect();
+        let mut ranges: Vec<Span> = Vec::with_capacity(active.len());
+        self.g.cell_terms(active, glo, ghi, &mut ranges);
         self.work += active.len();
         let (mut sum, mut mag) = ((0.0, 0.0), 0.0);
         for &(a, b) in &ranges {

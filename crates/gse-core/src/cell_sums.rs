@@ -132,6 +132,11 @@ impl CellSums {
         self.groups.len()
     }
 
+    /// How many active terms the groups hold together.
+    pub fn active_terms(&self) -> usize {
+        self.terms.len()
+    }
+
     /// The active terms of group `g` (ascending) and what the others add.
     pub fn group(&self, g: u32) -> (&[u32], LeftOut) {
         let g = &self.groups[g as usize];
@@ -162,17 +167,16 @@ impl CellSums {
                 }
                 continue;
             }
-            let at = |face: f64| (Interval::point(face) - Interval::point(o)) / Interval::point(v);
-            let (mut a, mut b) = (at(cell.lo[k]), at(cell.hi[k]));
-            let (mut ga, mut gb) = (at(glo[k]), at(ghi[k]));
+            let (mut a, mut b) = (crossing(cell.lo[k], o, v), crossing(cell.hi[k], o, v));
+            let (mut ga, mut gb) = (crossing(glo[k], o, v), crossing(ghi[k], o, v));
             if v < 0.0 {
                 (a, b) = (b, a);
                 (ga, gb) = (gb, ga);
             }
-            enter = enter.max(a.lo());
-            exit = exit.min(b.hi());
-            inner_enter = inner_enter.max(ga.hi());
-            inner_exit = inner_exit.min(gb.lo());
+            enter = enter.max(a.0);
+            exit = exit.min(b.1);
+            inner_enter = inner_enter.max(ga.1);
+            inner_exit = inner_exit.min(gb.0);
         }
         if enter.is_nan() || exit.is_nan() || enter > exit {
             return None;
@@ -183,6 +187,25 @@ impl CellSums {
             group: inside.then_some(cell.group),
         })
     }
+}
+
+/// An interval holding the exact t at which o + t·v crosses the plane x = `face` (v ≠ 0).
+///
+/// The quotient t̃ = fl(fl(face − o) / v) is t(1 + δ₁)(1 + δ₂) with |δᵢ| ≤ u = 2⁻⁵³, so
+/// |t − t̃| ≤ 2.0001·u·|t| ≤ 2.0002·u·|t̃| — unless the quotient underflows, where the error is
+/// at most half the least subnormal (the subtraction is exact there). t̃ ∓ 4u|t̃| ∓ 2⁻¹⁰²² then
+/// holds t: 4u|t̃| is exact (a power of two's multiple) and rounding the sum loses at most
+/// u|t̃|(1 + 4u) of the remaining 2u|t̃|. Infinite or NaN quotients (a face at ±∞ is not
+/// possible within the scene envelope) give the whole line.
+#[inline(always)]
+fn crossing(face: f64, o: f64, v: f64) -> (f64, f64) {
+    const U: f64 = f64::EPSILON / 2.0;
+    let t = (face - o) / v;
+    if !t.is_finite() {
+        return (f64::NEG_INFINITY, f64::INFINITY);
+    }
+    let slack = 4.0 * U * t.abs() + f64::MIN_POSITIVE;
+    (t - slack, t + slack)
 }
 
 #[cfg(test)]
@@ -268,6 +291,33 @@ mod tests {
             }
         }
         assert!(near > 1000 && certified == near, "{certified} of {near}");
+    }
+
+    /// `crossing`'s interval holds the outward-rounded interval quotient (which holds the exact
+    /// t) for faces, origins and directions over many orders of magnitude, down to quotients
+    /// that underflow.
+    #[test]
+    fn a_crossing_holds_the_interval_quotient() {
+        let mut rng = SplitMix64::new(7);
+        for _ in 0..200_000 {
+            let mag = |rng: &mut SplitMix64| {
+                let sign = if rng.range(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 };
+                sign * 10f64.powf(rng.range(-300.0, 300.0))
+            };
+            let face = mag(&mut rng);
+            let o = if rng.range(0.0, 1.0) < 0.5 {
+                mag(&mut rng)
+            } else {
+                face * rng.range(0.5, 2.0)
+            };
+            let v = mag(&mut rng);
+            let exact = (Interval::point(face) - Interval::point(o)) / Interval::point(v);
+            let (lo, hi) = crossing(face, o, v);
+            assert!(
+                lo <= exact.lo() && exact.hi() <= hi,
+                "({face} − {o}) / {v}: [{lo}, {hi}] against {exact}"
+            );
+        }
     }
 
     /// A ray from 10¹⁵ away rounds by more than a small cell's growth: its chord is not

@@ -329,9 +329,17 @@ fn check(path: &Path) -> Result<(), String> {
                 let (least, most) = b.balls().iter().fold((f64::INFINITY, 0.0f64), |(l, m), b| {
                     (l.min(b.radius), m.max(b.radius))
                 });
+                let sums = b.cell_sums().map_or(String::new(), |s| {
+                    format!(
+                        " (cells: {} active set(s) of {:.1} terms on average, {:.1} MB)",
+                        s.groups(),
+                        s.active_terms() as f64 / s.groups().max(1) as f64,
+                        s.bytes() as f64 / 1e6
+                    )
+                });
                 format!(
-                    "bounded by {} ball(s) of radius {least:.3} to {most:.3}, within radius {:.3} \
-                     of {:?}",
+                    "bounded by {} ball(s) of radius {least:.3} to {most:.3}{sums}, within radius \
+                     {:.3} of {:?}",
                     b.balls().len(),
                     ball.radius,
                     ball.centre.to_array()

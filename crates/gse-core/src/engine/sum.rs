@@ -1316,10 +1316,51 @@ impl TermSum<super::InversePower> {
 
     /// Term `i`'s w_i·h over the axis-aligned box [lo, hi], each bound one rounded product of
     /// outward-rounded ranges: summed with [`sum_interval`] over the terms it counts, whose
-    /// widening holds those products' roundings (module docs).
+    /// widening holds those products' roundings (module docs). The scalar form of
+    /// [`TermSum::cell_terms`], which the tests hold to its bits.
+    #[cfg(test)]
     pub(crate) fn cell_term(&self, i: usize, lo: DVec3, hi: DVec3) -> Span {
         let (a, b) = self.cell_arg(i, lo, hi);
         scaled(self.weights[i], self.value_range(i, a, b))
+    }
+
+    /// Each term of `active`'s w_i·h over the box [lo, hi], into `out`, each bound one rounded
+    /// product of outward-rounded ranges, to be summed with [`sum_interval`] over the terms it
+    /// counts, whose widening holds those products' roundings (module docs). The argument
+    /// bounds are `cell_arg`'s, [`LANES`] terms at a time, their ranges from the shape's
+    /// [`TermShape::ranges_lanes`] (the bits of [`TermShape::ranges`], whose h part the
+    /// engine's tests hold equal to [`TermShape::value_range`]'s), compiled for AVX2 where the
+    /// CPU has it. The octree's cells evaluate their terms through this.
+    pub(crate) fn cell_terms(&self, active: &[u32], lo: DVec3, hi: DVec3, out: &mut Vec<Span>) {
+        super::simd::widest(
+            #[inline(always)]
+            || self.cell_terms_lanes(active, lo, hi, out),
+        )
+    }
+
+    #[inline(always)]
+    fn cell_terms_lanes(&self, active: &[u32], lo: DVec3, hi: DVec3, out: &mut Vec<Span>) {
+        out.clear();
+        let box_mag = lo.abs().element_sum() + hi.abs().element_sum();
+        for chunk in active.chunks(LANES) {
+            let last = chunk.len() - 1;
+            let idx: [usize; LANES] = std::array::from_fn(|l| chunk[l.min(last)] as usize);
+            let (mut a, mut b) = ([0.0; LANES], [0.0; LANES]);
+            for l in 0..LANES {
+                let i = idx[l];
+                let c = DVec3::new(self.xs[i], self.ys[i], self.zs[i]);
+                // `cell_arg`'s operations, in its order.
+                let near = (c.clamp(lo, hi) - c).length();
+                let far = (c - lo).abs().max((c - hi).abs()).length();
+                let mag = box_mag + self.magnitudes[i];
+                let err = DIST_ERR * (mag + far) + f64::from_bits(1);
+                (a[l], b[l]) = Self::units(self.inv_unit[i], (near - err).max(0.0), far + err);
+            }
+            let r = self.shape.ranges_lanes(&[(); LANES], &a, &b);
+            for (l, &i) in idx.iter().enumerate().take(chunk.len()) {
+                out.push(scaled(self.weights[i], (r.h_lo[l], r.h_hi[l])));
+            }
+        }
     }
 
     /// An upper bound of the length of term `i`'s gradient over the axis-aligned box [lo, hi]:
@@ -1443,6 +1484,38 @@ mod tests {
 
     /// Every shape's lane ranges against its ranges lane by lane, at arguments where the
     /// branches they replace decide: 0, s = 1, the extrema, the cut-off, ∞.
+    /// The octree's cell terms four at a time are the scalar `cell_term`'s bits, for integer
+    /// and non-integer k, boxes from 10⁻⁶ to 10 across, some holding a point, and any number of
+    /// active terms (the last chunk partly filled).
+    #[test]
+    fn cell_terms_in_lanes_are_the_scalar_bits() {
+        let mut rng = SplitMix64::new(12);
+        for case in 0..400 {
+            let k = [1.0, 2.0, 3.0, 4.0, 2.5][case % 5];
+            let n = 1 + case % 13;
+            let sum = TermSum::new(InversePower::new(k), 0.0, terms(&mut rng, n, 1.0, ()));
+            let active: Vec<u32> = (0..n as u32).filter(|i| i % 3 != 1).collect();
+            let size = 10f64.powf(rng.range(-6.0, 1.0));
+            let lo = DVec3::new(
+                rng.range(-1.5, 1.0),
+                rng.range(-1.5, 1.0),
+                rng.range(-1.5, 1.0),
+            );
+            let hi = lo + DVec3::new(rng.range(0.5, 1.0), rng.range(0.5, 1.0), 1.0) * size;
+            let mut out = Vec::new();
+            sum.cell_terms(&active, lo, hi, &mut out);
+            assert_eq!(out.len(), active.len());
+            for (&i, &(a, b)) in active.iter().zip(&out) {
+                let (sa, sb) = sum.cell_term(i as usize, lo, hi);
+                assert_eq!(
+                    (a.to_bits(), b.to_bits()),
+                    (sa.to_bits(), sb.to_bits()),
+                    "term {i} of {n}, k = {k}, [{lo}, {hi}]: ({a}, {b}) against ({sa}, {sb})"
+                );
+            }
+        }
+    }
+
     #[test]
     fn lane_ranges_are_the_scalar_bits() {
         fn check<S: TermShape>(shape: &S, p: S::Param, args: &[f64]) {
