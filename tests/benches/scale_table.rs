@@ -5,7 +5,7 @@
 //! the part of it that built the renderer (bounds and hierarchies), enclosures and terms summed per primary ray (shadow rays' included), and the memory the
 //! object takes (resident set before the atoms are made and after the renderer is built).
 //!
-//! A GSE model's terms never vanish — each enclosure sums all n — so its table keeps n fixed
+//! A GSE model's terms never vanish — its far field grows with n — so its table keeps n fixed
 //! and grows the extent instead: `random1000`'s recipe (1,000 points, `inverse-power` k = 2,
 //! d = 0.12, weights in [−0.3, 1]) in a box of side 3·s, s = 1, 2, 4, 8, framed the same way.
 //!

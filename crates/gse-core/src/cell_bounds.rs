@@ -30,14 +30,16 @@
 //! children, and it is not evaluated again beneath it. Deep cells then evaluate only the few
 //! points near them. The frozen ranges are sound over the children (each holds the term over a
 //! larger cell), so only the enclosure's width, never its soundness, depends on the share. The
-//! work is capped ([`WORK`] term evaluations, or 5,000 a point: past it, every cell still holding 0 is kept as it
+//! work is capped ([`WORK`] term evaluations, or 50,000 a point: past it, every cell still holding 0 is kept as it
 //! is, which is sound, only looser), and so is the number of cells ([`CELLS`], or 160 a point:
 //! a surface that needs more at the leaf size is bounded by cells twice as wide).
 //!
 //! **The same cells on any number of threads.** The top two levels' 64 subtrees are built on
-//! all threads, each with its own counts, and joined in octant order. While neither cap is
-//! reached, the cells kept are those of one visit in order (a cap is only ever checked
-//! against counts no larger than the total). Where one is, the tree is built again in order.
+//! all threads and joined in octant order; the caps are on the counts of all of them together.
+//! A cap is only ever checked against counts no larger than the final total, so while the
+//! work cap is not reached the cells kept are those of one visit in order, and the cell cap is
+//! exceeded exactly when that visit would exceed it. Where the work cap is reached (the cells
+//! it keeps early depend on the order), the tree is built again in order.
 
 use crate::bounds::{Ball, Bounds};
 use crate::cell_sums::{CellSums, grown};
@@ -48,6 +50,7 @@ use crate::model::GseModel;
 use glam::DVec3;
 use gse_interval::Interval;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 type PowerSum = TermSum<InversePower>;
 
@@ -61,9 +64,13 @@ const FREEZE: f64 = 0.2;
 /// The frozen terms' width may reach this share of the distance from 0 of the value of the
 /// cell they freeze in.
 const SHARE: f64 = 1.0;
-/// The most term evaluations in all, at least (about half a second), and per point.
+/// The most term evaluations in all, at least (about half a second), and per point. The far
+/// field makes the work grow faster than n at a fixed density: `random1000` takes about 3,000
+/// a point, the 10,000-point model of the same density 24,000 (which at 5,000 a point was
+/// capped, kept cells of every size with thousands of active terms, and rendered in 95 s
+/// instead of 7).
 const WORK: usize = 20_000_000;
-const WORK_PER_POINT: usize = 5_000;
+const WORK_PER_POINT: usize = 50_000;
 /// The most cells kept, at least, and per point: a model whose surface needs more at its leaf
 /// size is bounded by cells twice as wide (or, past the far-field ball's size, not by cells).
 /// Each costs about 100 bytes with its hierarchy.
@@ -106,36 +113,39 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
     // A surface too large for the cells at this size is tried again with cells twice as wide.
     let mut leaf = leaf_size(n) * g.size();
     while leaf <= far.radius {
-        let fresh = || Octree {
-            g: &g,
-            far,
-            leaf,
-            freeze,
-            work: 0,
-            most: CELLS.max(CELLS_PER_POINT * n),
-            most_work: WORK.max(WORK_PER_POINT * n),
-            cells: Vec::new(),
-            sums: CellSums::default(),
-            visits: 0,
-            tag: 0,
-            parallel: true,
-        };
-        let (lo, hi) = (far.centre - half, far.centre + half);
-        let mut octree = fresh();
-        octree.visit(lo, hi, &all, Interval::ZERO, 0.0, 0, 0);
-        if octree.work >= octree.most_work || octree.cells.len() > octree.most {
-            // A cap was reached: which cells a subtree kept depends on the work before it, so
-            // the cells are built again in order (module docs, "the same cells on any number
-            // of threads").
-            octree = Octree {
-                parallel: false,
-                ..fresh()
+        let (most, most_work) = (CELLS.max(CELLS_PER_POINT * n), WORK.max(WORK_PER_POINT * n));
+        let build = |parallel: bool, counts: &Counts| {
+            let mut octree = Octree {
+                g: &g,
+                far,
+                leaf,
+                freeze,
+                counts,
+                most,
+                most_work,
+                cells: Vec::new(),
+                sums: CellSums::default(),
+                visits: 0,
+                tag: 0,
+                parallel,
             };
+            let (lo, hi) = (far.centre - half, far.centre + half);
             octree.visit(lo, hi, &all, Interval::ZERO, 0.0, 0, 0);
+            (octree.cells, octree.sums)
+        };
+        let counts = Counts::default();
+        let (mut cells, mut sums) = build(true, &counts);
+        let mut kept = counts.cells();
+        if counts.work() >= most_work {
+            // The work cap was reached: which cells a subtree kept then depends on the work the
+            // others had done, so the cells are built again in order (module docs, "the same
+            // cells on any number of threads").
+            let counts = Counts::default();
+            (cells, sums) = build(false, &counts);
+            kept = counts.cells();
         }
-        if octree.cells.len() <= octree.most {
-            return (!octree.cells.is_empty())
-                .then(|| Bounds::within(octree.cells, far).with_cell_sums(octree.sums));
+        if kept <= most {
+            return (!cells.is_empty()).then(|| Bounds::within(cells, far).with_cell_sums(sums));
         }
         leaf *= 2.0;
     }
@@ -150,8 +160,8 @@ struct Octree<'a> {
     leaf: f64,
     /// A term whose range over a cell is at most this wide is frozen there.
     freeze: f64,
-    /// Term evaluations so far.
-    work: usize,
+    /// Term evaluations and cells kept so far, by every subtree.
+    counts: &'a Counts,
     /// The most cells kept (see [`CELLS`]).
     most: usize,
     /// The most term evaluations (see [`WORK`]).
@@ -171,6 +181,23 @@ struct Octree<'a> {
 
 /// The octree is split into 8^PARALLEL_DEPTH subtrees built on all threads.
 const PARALLEL_DEPTH: u32 = 2;
+
+/// What all subtrees have done so far: the caps are on these totals.
+#[derive(Debug, Default)]
+struct Counts {
+    work: AtomicUsize,
+    cells: AtomicUsize,
+}
+
+impl Counts {
+    fn work(&self) -> usize {
+        self.work.load(Ordering::Relaxed)
+    }
+
+    fn cells(&self) -> usize {
+        self.cells.load(Ordering::Relaxed)
+    }
+}
 
 impl Octree<'_> {
     /// The cell [lo, hi] with the terms `active` still evaluated, the frozen terms' sum
@@ -196,7 +223,7 @@ impl Octree<'_> {
         let (glo, ghi) = grown(lo, hi);
         let mut ranges: Vec<Span> = Vec::with_capacity(active.len());
         self.g.cell_terms(active, glo, ghi, &mut ranges);
-        self.work += active.len();
+        let work = self.counts.work.fetch_add(active.len(), Ordering::Relaxed) + active.len();
         let (mut sum, mut mag) = ((0.0, 0.0), 0.0);
         for &(a, b) in &ranges {
             sum = (sum.0 + a, sum.1 + b);
@@ -206,12 +233,12 @@ impl Octree<'_> {
         if !here.contains(0.0) {
             return;
         }
-        if self.cells.len() > self.most {
+        if self.counts.cells() > self.most {
             // Too many: this size is given up (see `cell_bounds`).
             return;
         }
         let size = hi - lo;
-        if size.max_element() <= self.leaf || self.work >= self.most_work {
+        if size.max_element() <= self.leaf || work >= self.most_work {
             self.keep(lo, hi);
             let left_out = LeftOut {
                 lo: frozen.lo(),
@@ -265,7 +292,6 @@ impl Octree<'_> {
                 .into_par_iter()
                 .map(|k| {
                     let mut sub = Octree {
-                        work: 0,
                         cells: Vec::new(),
                         sums: CellSums::default(),
                         visits: 0,
@@ -278,7 +304,6 @@ impl Octree<'_> {
                 })
                 .collect();
             for sub in subtrees {
-                self.work += sub.work;
                 self.cells.extend(sub.cells);
                 self.sums.append(sub.sums);
             }
@@ -294,6 +319,7 @@ impl Octree<'_> {
     fn keep(&mut self, lo: DVec3, hi: DVec3) {
         let centre = 0.5 * (lo + hi);
         let slack = 1e-15 * (lo.abs().element_sum() + hi.abs().element_sum());
+        self.counts.cells.fetch_add(1, Ordering::Relaxed);
         self.cells.push(Ball {
             centre,
             radius: 0.5 * (hi - lo).length() * (1.0 + 1e-12) + slack,
@@ -332,7 +358,7 @@ mod tests {
                 far,
                 leaf: 0.0,
                 freeze: 0.0,
-                work: 0,
+                counts: &Counts::default(),
                 most: CELLS,
                 most_work: WORK,
                 cells: Vec::new(),
