@@ -1,6 +1,6 @@
 //! Per-cell active sets of a cell-bounded GSE model: for each cell the octree of
-//! [`crate::cell_bounds`] kept, the terms still evaluated there and what every other term adds
-//! over it, so that a ray search inside the cell sums a few dozen terms instead of all n.
+//! `cell_bounds` kept, the terms still evaluated there and what every other term adds
+//! over it, so that a ray search inside the cell sums a few terms instead of all n.
 //!
 //! **What a cell's sum leaves out.** The octree freezes a term in a cell once its range over
 //! the cell is narrow (module docs of `cell_bounds`): that range holds over every cell beneath,
@@ -9,7 +9,7 @@
 //! and the bounds are summed rounding up. A cell's [`LeftOut`] is both: a restricted sum with it
 //! encloses the whole sum's value and slope wherever the ray is inside the cell.
 //!
-//! **Where that holds.** The octree evaluates every term over its cells grown by [`GROWTH`] of
+//! **Where that holds.** The octree evaluates every term over its cells grown by `GROWTH` (10⁻⁹) of
 //! their width on each side (the same rounded box here and there; rounding is monotone, so a
 //! cell's grown box lies in each of its ancestors'). [`CellSums::chord`] gives the part of a ray
 //! inside a kept cell's cube, rounded outward (no point of the cube is missed), and says

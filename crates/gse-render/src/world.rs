@@ -8,6 +8,7 @@ use gse_core::ball_tree::{BallTree, Gathered};
 use gse_core::beam::Cone;
 use gse_core::bounds::merge_sorted;
 use gse_core::cell_sums::CellSums;
+use gse_core::engine::LeftOut;
 use gse_core::scene::{Material, Scene};
 use gse_core::{AnyField, Ball, Bounds, Field, Ray, RootFn};
 use gse_interval::Interval;
@@ -425,6 +426,23 @@ fn find_counting_terms(
     found
 }
 
+/// `root` with only the terms `active`, what the others add bounded by `left_out`, in `slot`
+/// (its memory reused once it holds one: [`RootFn::restrict_leaving_into`]).
+fn restricted_in<'a>(
+    slot: &'a mut Option<RootFn>,
+    root: &RootFn,
+    active: &[u32],
+    left_out: Option<LeftOut>,
+) -> &'a RootFn {
+    match slot {
+        Some(l) => {
+            root.restrict_leaving_into(active, left_out, l);
+            l
+        }
+        None => slot.insert(root.restricted_leaving(active, left_out)),
+    }
+}
+
 /// A cell-bounded object's cells, their active sets, and the cells a ray's cone gathered.
 struct Cells<'a> {
     bounds: &'a Bounds,
@@ -473,13 +491,7 @@ fn trace_cells(
             return find_counting_terms(solver, root, ray, segments, query, c);
         }
         let (active, left_out) = cells.sums.group(group);
-        let piece = match &mut local[object] {
-            Some(l) => {
-                root.restrict_leaving_into(active, Some(left_out), l);
-                &*l
-            }
-            slot @ None => &*slot.insert(root.restricted_leaving(active, Some(left_out))),
-        };
+        let piece = restricted_in(&mut local[object], root, active, Some(left_out));
         solver.find_near(piece, root, ray, segments, query, c)
     };
     let mut covered = f64::NEG_INFINITY;
@@ -558,13 +570,7 @@ fn trace_pieces(
         first = next;
         merge_sorted(segments);
         active.sort_unstable();
-        let piece = match &mut local[object] {
-            Some(l) => {
-                root.restrict_into(active, l);
-                &*l
-            }
-            slot @ None => &*slot.insert(root.restricted(active)),
-        };
+        let piece = restricted_in(&mut local[object], root, active, root.left_out());
         if let Some(hit) = find_counting_terms(solver, piece, ray, segments, query, c) {
             return Some(hit);
         }

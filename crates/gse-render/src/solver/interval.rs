@@ -272,6 +272,31 @@ fn split(t: Interval, floor: f64) -> (Interval, Interval) {
     t.bisect()
 }
 
+impl IntervalSolver {
+    /// The first root in `segments` (sorted), searched with `field` — a restriction of
+    /// `whole`, where given (see [`IntervalSolver::isolate`]). Nearest first, so the first root
+    /// found is the first along the ray; a shadow ray's "any" is satisfied by the same search.
+    fn search(
+        &self,
+        field: &RootFn,
+        whole: Option<&RootFn>,
+        ray: &Ray,
+        segments: &[Interval],
+        c: &mut Counters,
+    ) -> Option<Root> {
+        // The whole's feature size and tolerances: a restriction has the same.
+        let sized = whole.unwrap_or(field);
+        let res = (
+            Resolution::new(sized, ray, self.tolerance),
+            Resolution::new(sized, ray, self.refine_tolerance),
+        );
+        let mut work = 0;
+        segments
+            .iter()
+            .find_map(|&s| self.isolate(field, whole, ray, s, res, &mut work, c))
+    }
+}
+
 impl Solver for IntervalSolver {
     fn find(
         &self,
@@ -281,16 +306,7 @@ impl Solver for IntervalSolver {
         _query: Query,
         c: &mut Counters,
     ) -> Option<Root> {
-        let res = (
-            Resolution::new(field, ray, self.tolerance),
-            Resolution::new(field, ray, self.refine_tolerance),
-        );
-        let mut work = 0;
-        // Nearest first, so the first root found is the first along the ray; a shadow ray's
-        // "any" is satisfied by the same search.
-        segments
-            .iter()
-            .find_map(|&s| self.isolate(field, None, ray, s, res, &mut work, c))
+        self.search(field, None, ray, segments, c)
     }
 
     fn find_near(
@@ -302,15 +318,7 @@ impl Solver for IntervalSolver {
         _query: Query,
         c: &mut Counters,
     ) -> Option<Root> {
-        // The whole's feature size and tolerances: a restriction has the same.
-        let res = (
-            Resolution::new(whole, ray, self.tolerance),
-            Resolution::new(whole, ray, self.refine_tolerance),
-        );
-        let mut work = 0;
-        segments
-            .iter()
-            .find_map(|&s| self.isolate(near, Some(whole), ray, s, res, &mut work, c))
+        self.search(near, Some(whole), ray, segments, c)
     }
 }
 
