@@ -65,7 +65,7 @@ const FREEZE: f64 = 0.2;
 /// cell they freeze in.
 const SHARE: f64 = 1.0;
 /// The most term evaluations in all, at least (about half a second), and per point. The far
-/// field makes the work grow faster than n at a fixed density: `random1000` takes about 3,000
+/// field makes the work grow faster than n at a fixed density: `random1000` takes about 3,900
 /// a point, the 10,000-point model of the same density 24,000 (which at 5,000 a point was
 /// capped, kept cells of every size with thousands of active terms, and rendered in 95 s
 /// instead of 7).
