@@ -336,7 +336,7 @@ impl World {
                 if scratch.segments.is_empty() {
                     None
                 } else {
-                    find_counting_terms(solver, &o.root, ray, &scratch.segments, query, c)
+                    solver.find_counting_terms(&o.root, ray, &scratch.segments, query, c)
                 }
             } else if let Some((k, reach)) = gathered {
                 let (near, far) = split_at(limit, reach);
@@ -358,7 +358,7 @@ impl World {
                 if scratch.segments.is_empty() {
                     None
                 } else {
-                    find_counting_terms(solver, &o.root, ray, &scratch.segments, query, c)
+                    solver.find_counting_terms(&o.root, ray, &scratch.segments, query, c)
                 }
             };
             if let Some(root) = found {
@@ -410,21 +410,6 @@ fn split_at(range: Interval, t: f64) -> (Interval, Interval) {
 /// flat leaf takes (see `gse_core::ball_tree`); a ray that passes them all searches on through
 /// the whole hierarchy.
 const GATHERED: usize = 400;
-
-/// `solver.find`, with the terms its enclosures summed added to the counters.
-fn find_counting_terms(
-    solver: &dyn Solver,
-    root: &RootFn,
-    ray: &Ray,
-    segments: &[Interval],
-    query: Query,
-    c: &mut Counters,
-) -> Option<crate::solver::Root> {
-    let before = c.enclosures;
-    let found = solver.find(root, ray, segments, query, c);
-    c.term_visits += (c.enclosures - before) * root.centres().len() as u64;
-    found
-}
 
 /// `root` with only the terms `active`, what the others add bounded by `left_out`, in `slot`
 /// (its memory reused once it holds one: [`RootFn::restrict_leaving_into`]).
@@ -488,7 +473,7 @@ fn trace_cells(
     chords.sort_unstable_by(|a, b| a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0)));
     let mut search = |group: u32, segments: &[Interval], c: &mut Counters| {
         if group == WHOLE {
-            return find_counting_terms(solver, root, ray, segments, query, c);
+            return solver.find_counting_terms(root, ray, segments, query, c);
         }
         let (active, left_out) = cells.sums.group(group);
         let piece = restricted_in(&mut local[object], root, active, Some(left_out));
@@ -571,7 +556,7 @@ fn trace_pieces(
         merge_sorted(segments);
         active.sort_unstable();
         let piece = restricted_in(&mut local[object], root, active, root.left_out());
-        if let Some(hit) = find_counting_terms(solver, piece, ray, segments, query, c) {
+        if let Some(hit) = solver.find_counting_terms(piece, ray, segments, query, c) {
             return Some(hit);
         }
     }

@@ -90,9 +90,21 @@ pub trait Solver: Send + Sync {
         counters: &mut Counters,
     ) -> Option<Root> {
         let _ = near;
+        self.find_counting_terms(whole, ray, segments, query, counters)
+    }
+
+    /// [`Solver::find`], with the terms its enclosures summed added to the counters.
+    fn find_counting_terms(
+        &self,
+        field: &RootFn,
+        ray: &Ray,
+        segments: &[Interval],
+        query: Query,
+        counters: &mut Counters,
+    ) -> Option<Root> {
         let before = counters.enclosures;
-        let found = self.find(whole, ray, segments, query, counters);
-        counters.term_visits += (counters.enclosures - before) * whole.centres().len() as u64;
+        let found = self.find(field, ray, segments, query, counters);
+        counters.term_visits += (counters.enclosures - before) * field.centres().len() as u64;
         found
     }
 }
