@@ -25,8 +25,8 @@
 //!
 //! **Speed.** A term's range over a cell holds its range over every cell inside it, so a term
 //! whose range over a cell is already narrow (below [`FREEZE`] of the model's scale, shared out
-//! over the terms, and while all that a cell has frozen stays below [`SHARE`] of its value's
-//! distance from 0) is *frozen*: its range is added once to an interval the cell hands to its
+//! over the terms, and below [`RELATIVE`] of its own value, while all that a cell has frozen
+//! stays below [`SHARE`] of its value's distance from 0) is *frozen*: its range is added once to an interval the cell hands to its
 //! children, and it is not evaluated again beneath it. Deep cells then evaluate only the few
 //! points near them. The frozen ranges are sound over the children (each holds the term over a
 //! larger cell), so only the enclosure's width, never its soundness, depends on the share. The
@@ -64,6 +64,15 @@ const FREEZE: f64 = 0.2;
 /// The frozen terms' width may reach this share of the distance from 0 of the value of the
 /// cell they freeze in.
 const SHARE: f64 = 1.0;
+/// A term freezes only where its range is at most this share of its midpoint's distance from
+/// 0: far from its point, h ≈ 1/s, and this is a cell that looks small from the point (about
+/// half as wide as it is far). So the frozen width stays a share of the frozen terms' values
+/// however many there are; with [`FREEZE`]'s share alone, each far term of the 10,000-point
+/// model froze as soon as it was a ten-thousandth of the scale wide, high up in the tree, and
+/// the leaves' frozen widths added up to 105 (against 21 with neither this nor the value
+/// guess from finite terms, and 35 with both). 0.5 was the best of 0.1 to 1.0 measured on
+/// that model and on `random1000` (3,350 → 3,141 M instructions at 256²).
+const RELATIVE: f64 = 0.5;
 /// The most term evaluations in all, at least (about half a second), and per point. The far
 /// field makes the work grow faster than n at a fixed density: `random1000` takes about 3,900
 /// a point, the 10,000-point model of the same density 24,000 (which at 5,000 a point was
@@ -128,9 +137,13 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
                 visits: 0,
                 tag: 0,
                 parallel,
+                unflushed: 0,
+                ranges: Default::default(),
+                spare: Vec::new(),
             };
             let (lo, hi) = (far.centre - half, far.centre + half);
             octree.visit(lo, hi, &all, Interval::ZERO, 0.0, 0, 0);
+            octree.flush();
             (octree.cells, octree.sums)
         };
         let counts = Counts::default();
@@ -177,7 +190,18 @@ struct Octree<'a> {
     tag: u64,
     /// Whether the top levels' subtrees are built on all threads.
     parallel: bool,
+    /// Term evaluations not yet added to `counts` (see [`Octree::count_work`]).
+    unflushed: usize,
+    /// Scratch for a cell's terms' ranges and slopes, and lists of active terms to reuse: a
+    /// visit allocates nothing once the deepest level has been reached.
+    ranges: (Vec<Span>, Vec<f64>),
+    spare: Vec<Vec<u32>>,
 }
+
+/// Term evaluations are added to the shared count in batches of this many: one atomic addition
+/// a visit, with both threads adding to one cache line, cost the 10,000-point model's octree
+/// about a tenth of its time.
+const FLUSH: usize = 1 << 14;
 
 /// The octree is split into 8^PARALLEL_DEPTH subtrees built on all threads.
 const PARALLEL_DEPTH: u32 = 2;
@@ -200,6 +224,24 @@ impl Counts {
 }
 
 impl Octree<'_> {
+    /// Counts `n` more term evaluations; the work done so far by all subtrees, at most the
+    /// final total (what this one has not yet added counted in).
+    fn count_work(&mut self, n: usize) -> usize {
+        self.unflushed += n;
+        if self.unflushed >= FLUSH {
+            self.flush();
+        }
+        self.counts.work() + self.unflushed
+    }
+
+    /// Adds the evaluations not yet counted to the shared count.
+    fn flush(&mut self) {
+        self.counts
+            .work
+            .fetch_add(self.unflushed, Ordering::Relaxed);
+        self.unflushed = 0;
+    }
+
     /// The cell [lo, hi] with the terms `active` still evaluated, the frozen terms' sum
     /// `frozen` and their gradients' bound `slope`, handed down by visit number `parent`:
     /// proven free of surface, or kept, or split. Every range is over the cell's grown box
@@ -221,20 +263,22 @@ impl Octree<'_> {
             return;
         }
         let (glo, ghi) = grown(lo, hi);
-        let mut ranges: Vec<Span> = Vec::with_capacity(active.len());
-        self.g.cell_terms(active, glo, ghi, &mut ranges);
-        let work = self.counts.work.fetch_add(active.len(), Ordering::Relaxed) + active.len();
-        let (mut sum, mut mag) = ((0.0, 0.0), 0.0);
+        let (mut ranges, mut slopes) = std::mem::take(&mut self.ranges);
+        self.g
+            .cell_terms(active, glo, ghi, &mut ranges, &mut slopes);
+        let work = self.count_work(active.len());
+        let (mut sum, mut mag, mut finite_mid) = ((0.0, 0.0), 0.0, 0.0);
         for &(a, b) in &ranges {
             sum = (sum.0 + a, sum.1 + b);
             mag += finite_mag(a, b);
+            if a.is_finite() && b.is_finite() {
+                finite_mid += 0.5 * (a + b);
+            }
         }
         let here = sum_interval(sum.0, sum.1, mag, active.len() as f64) + frozen;
-        if !here.contains(0.0) {
-            return;
-        }
-        if self.counts.cells() > self.most {
-            // Too many: this size is given up (see `cell_bounds`).
+        if !here.contains(0.0) || self.counts.cells() > self.most {
+            // No surface here; or too many cells: this size is given up (see `cell_bounds`).
+            self.ranges = (ranges, slopes);
             return;
         }
         let size = hi - lo;
@@ -246,30 +290,36 @@ impl Octree<'_> {
                 gradient: slope,
             };
             self.sums.keep(lo, hi, active, left_out, parent);
+            self.ranges = (ranges, slopes);
             return;
         }
         // Freeze narrow terms while the frozen width stays below a share of how far the cell's
-        // value is from 0 (the midpoint of its enclosure, a guess): a frozen width the
-        // children's values cannot clear would keep every one of them.
-        let mid = 0.5 * (here.lo().max(-f64::MAX) + here.hi().min(f64::MAX));
+        // value is from 0: a frozen width the children's values cannot clear would keep every
+        // one of them. The value is guessed from the terms bounded over the cell, whose
+        // midpoints are summed with the frozen ones'. (The midpoint of the enclosure would
+        // be 0 for every cell that holds points of both signs, where terms reach −∞ and +∞:
+        // no term froze in such cells, and the 10,000-point model evaluated 243M terms.)
+        let mid = finite_mid + 0.5 * (frozen.lo() + frozen.hi());
         let mut room = SHARE * mid.abs() - frozen.width();
         let (mut cold, mut cold_mag, mut cold_n) = ((0.0, 0.0), 0.0, 0);
         let mut slope = slope;
-        let mut still = Vec::with_capacity(active.len());
-        for (&i, &(a, b)) in active.iter().zip(&ranges) {
-            if b - a <= self.freeze && b - a <= room {
-                room -= b - a;
+        let mut still = self.spare.pop().unwrap_or_default();
+        still.clear();
+        for ((&i, &(a, b)), &term_slope) in active.iter().zip(&ranges).zip(&slopes) {
+            let width = b - a;
+            if width <= self.freeze && width <= RELATIVE * (0.5 * (a + b)).abs() && width <= room {
+                room -= width;
                 cold = (cold.0 + a, cold.1 + b);
                 cold_mag += finite_mag(a, b);
                 cold_n += 1;
                 // Each addend rounded up by at most half an ulp of the sum: (1 + 2ε) per step
                 // more than covers it.
-                slope =
-                    (slope + self.g.cell_slope(i as usize, glo, ghi)) * (1.0 + 2.0 * f64::EPSILON);
+                slope = (slope + term_slope) * (1.0 + 2.0 * f64::EPSILON);
             } else {
                 still.push(i);
             }
         }
+        self.ranges = (ranges, slopes);
         let cold = sum_interval(cold.0, cold.1, cold_mag, cold_n as f64);
         let frozen = frozen + cold;
         self.visits += 1;
@@ -296,10 +346,14 @@ impl Octree<'_> {
                         sums: CellSums::default(),
                         visits: 0,
                         tag: 8 * self.tag + u64::from(k) + 1,
+                        unflushed: 0,
+                        ranges: Default::default(),
+                        spare: Vec::new(),
                         ..*self
                     };
                     let (l, h) = octant(k);
                     sub.visit(l, h, &still, frozen, slope, me, depth + 1);
+                    sub.flush();
                     sub
                 })
                 .collect();
@@ -313,6 +367,7 @@ impl Octree<'_> {
                 self.visit(l, h, &still, frozen, slope, me, depth + 1);
             }
         }
+        self.spare.push(still);
     }
 
     /// Keeps the cell [lo, hi] as the ball around it.
@@ -366,6 +421,9 @@ mod tests {
                 visits: 0,
                 tag: 0,
                 parallel: false,
+                unflushed: 0,
+                ranges: Default::default(),
+                spare: Vec::new(),
             };
             octree.keep(lo, hi);
             let b = octree.cells[0];

@@ -1326,49 +1326,86 @@ impl TermSum<super::InversePower> {
 
     /// Each term of `active`'s w_i·h over the box [lo, hi], into `out`, each bound one rounded
     /// product of outward-rounded ranges, to be summed with [`sum_interval`] over the terms it
-    /// counts, whose widening holds those products' roundings (module docs). The argument
-    /// bounds are `cell_arg`'s, [`LANES`] terms at a time, their ranges from the shape's
-    /// [`TermShape::ranges_lanes`] (the bits of [`TermShape::ranges`], whose h part the
-    /// engine's tests hold equal to [`TermShape::value_range`]'s), compiled for AVX2 where the
-    /// CPU has it. The octree's cells evaluate their terms through this.
-    pub(crate) fn cell_terms(&self, active: &[u32], lo: DVec3, hi: DVec3, out: &mut Vec<Span>) {
+    /// counts, whose widening holds those products' roundings (module docs); and each one's
+    /// gradient bound, [`TermSum::cell_slope`]'s, into `slopes`. The argument bounds are
+    /// `cell_arg`'s, in its operations and order, [`LANES`] terms at a time; their ranges
+    /// come from the shape's [`TermShape::ranges_lanes`] (the bits of [`TermShape::ranges`],
+    /// whose h part the engine's tests hold equal to [`TermShape::value_range`]'s), compiled
+    /// for AVX2 where the CPU has it. The octree's cells evaluate their terms through this.
+    pub(crate) fn cell_terms(
+        &self,
+        active: &[u32],
+        lo: DVec3,
+        hi: DVec3,
+        out: &mut Vec<Span>,
+        slopes: &mut Vec<f64>,
+    ) {
         super::simd::widest(
             #[inline(always)]
-            || self.cell_terms_lanes(active, lo, hi, out),
+            || self.cell_terms_lanes(active, lo, hi, out, slopes),
         )
     }
 
     #[inline(always)]
-    fn cell_terms_lanes(&self, active: &[u32], lo: DVec3, hi: DVec3, out: &mut Vec<Span>) {
+    fn cell_terms_lanes(
+        &self,
+        active: &[u32],
+        lo: DVec3,
+        hi: DVec3,
+        out: &mut Vec<Span>,
+        slopes: &mut Vec<f64>,
+    ) {
         out.clear();
+        slopes.clear();
         let box_mag = lo.abs().element_sum() + hi.abs().element_sum();
+        // Each coordinate's part of the squared distances to the box, nearest and farthest,
+        // every lane the same operations (so that they compile to vector instructions).
+        let axis = |c: &L, lo: f64, hi: f64| -> (L, L) {
+            let near = std::array::from_fn(|l| {
+                let d = c[l].max(lo).min(hi) - c[l];
+                d * d
+            });
+            let far = std::array::from_fn(|l| {
+                let d = (c[l] - lo).abs().max((c[l] - hi).abs());
+                d * d
+            });
+            (near, far)
+        };
         for chunk in active.chunks(LANES) {
             let last = chunk.len() - 1;
             let idx: [usize; LANES] = std::array::from_fn(|l| chunk[l.min(last)] as usize);
+            let (xs, ys, zs): (L, L, L) = (
+                std::array::from_fn(|l| self.xs[idx[l]]),
+                std::array::from_fn(|l| self.ys[idx[l]]),
+                std::array::from_fn(|l| self.zs[idx[l]]),
+            );
+            let ((nx, fx), (ny, fy), (nz, fz)) = (
+                axis(&xs, lo.x, hi.x),
+                axis(&ys, lo.y, hi.y),
+                axis(&zs, lo.z, hi.z),
+            );
             let (mut a, mut b) = ([0.0; LANES], [0.0; LANES]);
             for l in 0..LANES {
-                let i = idx[l];
-                let c = DVec3::new(self.xs[i], self.ys[i], self.zs[i]);
-                // `cell_arg`'s operations, in its order.
-                let near = (c.clamp(lo, hi) - c).length();
-                let far = (c - lo).abs().max((c - hi).abs()).length();
-                let mag = box_mag + self.magnitudes[i];
+                // `cell_arg`'s operations, in its order: glam's length is the square root of
+                // x² + y² + z², summed left to right.
+                let near = (nx[l] + ny[l] + nz[l]).sqrt();
+                let far = (fx[l] + fy[l] + fz[l]).sqrt();
+                let mag = box_mag + self.magnitudes[idx[l]];
                 let err = DIST_ERR * (mag + far) + f64::from_bits(1);
-                (a[l], b[l]) = Self::units(self.inv_unit[i], (near - err).max(0.0), far + err);
+                (a[l], b[l]) = Self::units(self.inv_unit[idx[l]], (near - err).max(0.0), far + err);
             }
             let r = self.shape.ranges_lanes(&[(); LANES], &a, &b);
             for (l, &i) in idx.iter().enumerate().take(chunk.len()) {
                 out.push(scaled(self.weights[i], (r.h_lo[l], r.h_hi[l])));
+                slopes.push(self.slope_bound(i, r.dh_lo[l], r.dh_hi[l]));
             }
         }
     }
 
-    /// An upper bound of the length of term `i`'s gradient over the axis-aligned box [lo, hi]:
-    /// |w_i| · max |h'| over the box's argument range / d, the product rounded up by far more
-    /// than its two roundings (+∞ where h' is unbounded there).
-    pub(crate) fn cell_slope(&self, i: usize, lo: DVec3, hi: DVec3) -> f64 {
-        let (a, b) = self.cell_arg(i, lo, hi);
-        let (_, (dlo, dhi)) = self.shape.ranges((), a, b);
+    /// |w_i| · max(|dlo|, |dhi|) / d for h' within [dlo, dhi], rounded up by far more than its
+    /// roundings (+∞ where h' is unbounded).
+    #[inline(always)]
+    fn slope_bound(&self, i: usize, dlo: f64, dhi: f64) -> f64 {
         let m = dlo.abs().max(dhi.abs()) * self.weights[i].abs() * self.inv_unit[i];
         // Three rounded products and 1/d rounded: (1 + U)⁴ < 1 + 8U, and the last product.
         if m.is_nan() {
@@ -1376,6 +1413,17 @@ impl TermSum<super::InversePower> {
         } else {
             m * (1.0 + 8.0 * U)
         }
+    }
+
+    /// An upper bound of the length of term `i`'s gradient over the axis-aligned box [lo, hi]:
+    /// |w_i| · max |h'| over the box's argument range / d, the product rounded up by far more
+    /// than its two roundings (+∞ where h' is unbounded there).
+    /// The scalar form of [`TermSum::cell_terms`]' slopes, which the tests hold to its bits.
+    #[cfg(test)]
+    pub(crate) fn cell_slope(&self, i: usize, lo: DVec3, hi: DVec3) -> f64 {
+        let (a, b) = self.cell_arg(i, lo, hi);
+        let (_, (dlo, dhi)) = self.shape.ranges((), a, b);
+        self.slope_bound(i, dlo, dhi)
     }
 
     /// h at a world distance `u`: h(u / d).
@@ -1502,15 +1550,21 @@ mod tests {
                 rng.range(-1.5, 1.0),
             );
             let hi = lo + DVec3::new(rng.range(0.5, 1.0), rng.range(0.5, 1.0), 1.0) * size;
-            let mut out = Vec::new();
-            sum.cell_terms(&active, lo, hi, &mut out);
-            assert_eq!(out.len(), active.len());
-            for (&i, &(a, b)) in active.iter().zip(&out) {
+            let (mut out, mut slopes) = (Vec::new(), Vec::new());
+            sum.cell_terms(&active, lo, hi, &mut out, &mut slopes);
+            assert_eq!((out.len(), slopes.len()), (active.len(), active.len()));
+            for ((&i, &(a, b)), &slope) in active.iter().zip(&out).zip(&slopes) {
                 let (sa, sb) = sum.cell_term(i as usize, lo, hi);
                 assert_eq!(
                     (a.to_bits(), b.to_bits()),
                     (sa.to_bits(), sb.to_bits()),
                     "term {i} of {n}, k = {k}, [{lo}, {hi}]: ({a}, {b}) against ({sa}, {sb})"
+                );
+                let scalar = sum.cell_slope(i as usize, lo, hi);
+                assert_eq!(
+                    slope.to_bits(),
+                    scalar.to_bits(),
+                    "term {i}'s slope: {slope} against {scalar}"
                 );
             }
         }
