@@ -1359,40 +1359,36 @@ impl TermSum<super::InversePower> {
         slopes.clear();
         let box_mag = lo.abs().element_sum() + hi.abs().element_sum();
         // Each coordinate's part of the squared distances to the box, nearest and farthest,
-        // every lane the same operations (so that they compile to vector instructions).
-        let axis = |c: &L, lo: f64, hi: f64| -> (L, L) {
-            let near = std::array::from_fn(|l| {
+        // every lane the same operations on loaded lanes (so that they compile to vector
+        // instructions): `cell_arg`'s, whose clamp is a maximum and then a minimum.
+        let axis = |c: &L, lo: f64, hi: f64, near: &mut L, far: &mut L| {
+            for l in 0..LANES {
                 let d = c[l].max(lo).min(hi) - c[l];
-                d * d
-            });
-            let far = std::array::from_fn(|l| {
+                near[l] += d * d;
+            }
+            for l in 0..LANES {
                 let d = (c[l] - lo).abs().max((c[l] - hi).abs());
-                d * d
-            });
-            (near, far)
+                far[l] += d * d;
+            }
         };
         for chunk in active.chunks(LANES) {
             let last = chunk.len() - 1;
             let idx: [usize; LANES] = std::array::from_fn(|l| chunk[l.min(last)] as usize);
-            let (xs, ys, zs): (L, L, L) = (
-                std::array::from_fn(|l| self.xs[idx[l]]),
-                std::array::from_fn(|l| self.ys[idx[l]]),
-                std::array::from_fn(|l| self.zs[idx[l]]),
-            );
-            let ((nx, fx), (ny, fy), (nz, fz)) = (
-                axis(&xs, lo.x, hi.x),
-                axis(&ys, lo.y, hi.y),
-                axis(&zs, lo.z, hi.z),
-            );
+            let gather = |v: &[f64]| -> L { std::array::from_fn(|l| v[idx[l]]) };
+            let (xs, ys, zs) = (gather(&self.xs), gather(&self.ys), gather(&self.zs));
+            let (mags, inv) = (gather(&self.magnitudes), gather(&self.inv_unit));
+            // glam's length: the square root of x² + y² + z², summed left to right (from 0,
+            // which adds exactly).
+            let (mut near, mut far) = ([0.0; LANES], [0.0; LANES]);
+            axis(&xs, lo.x, hi.x, &mut near, &mut far);
+            axis(&ys, lo.y, hi.y, &mut near, &mut far);
+            axis(&zs, lo.z, hi.z, &mut near, &mut far);
             let (mut a, mut b) = ([0.0; LANES], [0.0; LANES]);
             for l in 0..LANES {
-                // `cell_arg`'s operations, in its order: glam's length is the square root of
-                // x² + y² + z², summed left to right.
-                let near = (nx[l] + ny[l] + nz[l]).sqrt();
-                let far = (fx[l] + fy[l] + fz[l]).sqrt();
-                let mag = box_mag + self.magnitudes[idx[l]];
+                let (near, far) = (near[l].sqrt(), far[l].sqrt());
+                let mag = box_mag + mags[l];
                 let err = DIST_ERR * (mag + far) + f64::from_bits(1);
-                (a[l], b[l]) = Self::units(self.inv_unit[idx[l]], (near - err).max(0.0), far + err);
+                (a[l], b[l]) = Self::units(inv[l], (near - err).max(0.0), far + err);
             }
             let r = self.shape.ranges_lanes(&[(); LANES], &a, &b);
             for (l, &i) in idx.iter().enumerate().take(chunk.len()) {
