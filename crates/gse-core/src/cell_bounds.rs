@@ -69,15 +69,15 @@ const SHARE: f64 = 1.0;
 /// half as wide as it is far). So the frozen width stays a share of the frozen terms' values
 /// however many there are; with [`FREEZE`]'s share alone, each far term of the 10,000-point
 /// model froze as soon as it was a ten-thousandth of the scale wide, high up in the tree, and
-/// the leaves' frozen widths added up to 105 (against 21 with neither this nor the value
-/// guess from finite terms, and 35 with both). 0.5 was the best of 0.1 to 1.0 measured on
-/// that model and on `random1000` (3,350 → 3,141 M instructions at 256²).
+/// the leaves' frozen widths added up to 105 on average (21 with neither this nor the value
+/// guess from bounded terms, which froze nothing where points of both signs are; 46 with
+/// both). 0.5 was the best of 0.1 to 1.0 measured on that model and on `random1000`.
 const RELATIVE: f64 = 0.5;
 /// The most term evaluations in all, at least (about half a second), and per point. The far
-/// field makes the work grow faster than n at a fixed density: `random1000` takes about 3,900
-/// a point, the 10,000-point model of the same density 24,000 (which at 5,000 a point was
-/// capped, kept cells of every size with thousands of active terms, and rendered in 95 s
-/// instead of 7).
+/// field makes the work grow faster than n at a fixed density: `random1000` takes about 2,900
+/// a point, the 10,000-point model of the same density 5,200 (24,000 before [`RELATIVE`] and
+/// the value guess from bounded terms; at a cap of 5,000 a point it was capped then, kept
+/// cells of every size with thousands of active terms, and rendered in 95 s instead of 7).
 const WORK: usize = 20_000_000;
 const WORK_PER_POINT: usize = 50_000;
 /// The most cells kept, at least, and per point: a model whose surface needs more at its leaf

@@ -24,7 +24,13 @@ fn every_bundled_scene_parses_and_round_trips() {
         "expected the bundled scenes in {}",
         dir.display()
     );
-    for path in files {
+    // The benchmark scenes too large for the render tests' tour of `scenes/`.
+    let bench = toml_files(&dir.join("bench"));
+    assert!(
+        !bench.is_empty(),
+        "expected the benchmark scenes in scenes/bench"
+    );
+    for path in files.into_iter().chain(bench) {
         let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let text = scene.to_toml(&path).unwrap();
         let again = Scene::parse(&text, &path).unwrap_or_else(|e| panic!("re-reading: {e}"));
@@ -45,6 +51,24 @@ fn benchmark_scenes_have_the_promised_points() {
     assert!(
         m.points().iter().any(|p| p.weight() < 0.0) && m.points().iter().any(|p| p.weight() > 0.0)
     );
+    // `random1000`'s recipe at its density: ten times the points in a box 10^(1/3) as wide.
+    let big = Scene::load(&dir.join("bench/random10k.toml")).unwrap();
+    let gse_core::AnyField::Gse(b) = &big.objects[0].field else {
+        panic!("not a GSE model")
+    };
+    assert_eq!(b.points().len(), 10_000);
+    let extent = |m: &gse_core::GseModel| {
+        m.points()
+            .iter()
+            .map(|p| p.position().abs().max_element())
+            .fold(0.0, f64::max)
+    };
+    let ratio = extent(b) / extent(m);
+    assert!(
+        (ratio - 10f64.cbrt()).abs() < 0.02,
+        "the 10,000 points span {ratio} times random1000's box"
+    );
+    assert_eq!(b.size(), m.size());
 }
 
 #[test]
