@@ -33,4 +33,4 @@ pub use camera::Camera;
 pub use counters::{Counters, RenderStats};
 pub use framebuffer::{Framebuffer, Pixel};
 pub use renderer::{Cancelled, RenderOptions, Renderer, Tile, TileResult};
-pub use solver::{Query, Solver, SolverKind};
+pub use solver::{EndMemo, Query, Solver, SolverKind};

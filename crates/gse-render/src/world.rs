@@ -2,7 +2,7 @@
 //! resolved once, and the one routine that finds where a ray first meets any object.
 
 use crate::counters::Counters;
-use crate::solver::{Query, Solver, SolverKind};
+use crate::solver::{EndMemo, Query, Solver, SolverKind};
 use glam::DVec3;
 use gse_core::ball_tree::{BallTree, Gathered};
 use gse_core::beam::Cone;
@@ -140,6 +140,9 @@ pub struct Scratch {
     /// The bundles of rays being traced (a tile's primary rays, or its shadow rays towards each
     /// light), set by [`World::focus`].
     focus: Vec<Focus>,
+    /// The last whole sum's enclosure at a segment end that a cell's active set could not
+    /// tell the sign of.
+    ends: EndMemo,
 }
 
 /// A bundle of rays and, per object, the hierarchy of its atoms they may meet.
@@ -460,6 +463,7 @@ fn trace_cells(
         segments,
         chords,
         local,
+        ends,
         ..
     } = scratch;
     chords.clear();
@@ -477,7 +481,7 @@ fn trace_cells(
         }
         let (active, left_out) = cells.sums.group(group);
         let piece = restricted_in(&mut local[object], root, active, Some(left_out));
-        solver.find_near(piece, root, ray, segments, query, c)
+        solver.find_near(piece, root, ray, segments, query, ends, c)
     };
     let mut covered = f64::NEG_INFINITY;
     let mut current = WHOLE;

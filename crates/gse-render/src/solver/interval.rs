@@ -14,7 +14,7 @@
 //! An empty enclosure (F undefined on the segment: only exactly at a gravity point) decides
 //! nothing, at a segment's ends as over the segment: the segment is split like an undecided one.
 
-use super::{Query, Resolution, Root, Solver, refine, refine_near};
+use super::{EndMemo, Query, Resolution, Root, Solver, refine, refine_near};
 use crate::counters::Counters;
 use gse_core::{Ray, RootFn};
 use gse_interval::Interval;
@@ -35,6 +35,13 @@ pub struct IntervalSolver {
     pub monotone_shortcut: bool,
     /// The most enclosures and refinement steps one search may take.
     pub work_cap: u64,
+}
+
+/// The root function a restriction searched with stands for, and the memo of its end values.
+#[derive(Clone, Copy)]
+struct Whole<'a> {
+    root: &'a RootFn,
+    ends: &'a EndMemo,
 }
 
 /// What the ends of a monotone segment say.
@@ -78,7 +85,7 @@ impl IntervalSolver {
     fn isolate(
         &self,
         field: &RootFn,
-        whole: Option<&RootFn>,
+        whole: Option<Whole>,
         ray: &Ray,
         segment: Interval,
         res: (Resolution, Resolution),
@@ -101,8 +108,8 @@ impl IntervalSolver {
             }
             let mut step = self.decide(field, whole, ray, t, refinement, work, c);
             if let (Step::Split, Some(whole)) = (&step, whole) {
-                step = self.decide(whole, None, ray, t, refinement, work, c);
-                c.term_visits += whole.centres().len() as u64;
+                step = self.decide(whole.root, None, ray, t, refinement, work, c);
+                c.term_visits += whole.root.centres().len() as u64;
             }
             if whole.is_some() {
                 c.term_visits += field.centres().len() as u64;
@@ -132,7 +139,7 @@ impl IntervalSolver {
     fn decide(
         &self,
         field: &RootFn,
-        whole: Option<&RootFn>,
+        whole: Option<Whole>,
         ray: &Ray,
         t: Interval,
         refinement: Resolution,
@@ -165,7 +172,7 @@ impl IntervalSolver {
     fn monotone(
         &self,
         field: &RootFn,
-        whole: Option<&RootFn>,
+        whole: Option<Whole>,
         ray: &Ray,
         t: Interval,
         ends: Option<(Interval, Interval)>,
@@ -187,8 +194,10 @@ impl IntervalSolver {
                     if !e.contains(0.0) {
                         return e;
                     }
-                    c.term_visits += whole.centres().len() as u64;
-                    whole.value_enclosure(ray, t)
+                    whole.ends.at(whole.root, ray, t, || {
+                        c.term_visits += whole.root.centres().len() as u64;
+                        whole.root.value_enclosure(ray, t)
+                    })
                 };
                 (certain(ea, a), certain(eb, b))
             }
@@ -226,7 +235,7 @@ impl IntervalSolver {
                 let budget = self.work_cap.saturating_sub(*work);
                 let before = c.refinement_steps;
                 let t = match whole {
-                    Some(whole) => refine_near(field, whole, ray, (a, fa), (b, fb), res, budget, c),
+                    Some(w) => refine_near(field, w.root, ray, (a, fa), (b, fb), res, budget, c),
                     None => refine(field, ray, (a, fa), (b, fb), res, budget, c),
                 };
                 *work += c.refinement_steps - before;
@@ -279,13 +288,13 @@ impl IntervalSolver {
     fn search(
         &self,
         field: &RootFn,
-        whole: Option<&RootFn>,
+        whole: Option<Whole>,
         ray: &Ray,
         segments: &[Interval],
         c: &mut Counters,
     ) -> Option<Root> {
         // The whole's feature size and tolerances: a restriction has the same.
-        let sized = whole.unwrap_or(field);
+        let sized = whole.map_or(field, |w| w.root);
         let res = (
             Resolution::new(sized, ray, self.tolerance),
             Resolution::new(sized, ray, self.refine_tolerance),
@@ -316,9 +325,10 @@ impl Solver for IntervalSolver {
         ray: &Ray,
         segments: &[Interval],
         _query: Query,
+        ends: &EndMemo,
         c: &mut Counters,
     ) -> Option<Root> {
-        self.search(near, Some(whole), ray, segments, c)
+        self.search(near, Some(Whole { root: whole, ends }), ray, segments, c)
     }
 }
 

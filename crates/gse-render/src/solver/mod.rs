@@ -38,6 +38,7 @@ pub use refine::{refine, refine_near};
 use crate::counters::Counters;
 use gse_core::{Ray, RootFn};
 use gse_interval::Interval;
+use std::cell::Cell;
 use std::fmt;
 use std::str::FromStr;
 
@@ -80,6 +81,10 @@ pub trait Solver: Send + Sync {
     /// `segments` — tried first wherever it can decide: its enclosures hold `whole`'s, but
     /// they are wider by the bound, which does not shrink with the segment. The default
     /// searches with `whole` alone. Adds the terms every enclosure sums to the counters.
+    ///
+    /// `ends` remembers `whole`'s enclosure at the last segment end whose sign `near` could
+    /// not tell, for the next search that asks at the same point ([`EndMemo`]).
+    #[allow(clippy::too_many_arguments)]
     fn find_near(
         &self,
         near: &RootFn,
@@ -87,9 +92,10 @@ pub trait Solver: Send + Sync {
         ray: &Ray,
         segments: &[Interval],
         query: Query,
+        ends: &EndMemo,
         counters: &mut Counters,
     ) -> Option<Root> {
-        let _ = near;
+        let _ = (near, ends);
         self.find_counting_terms(whole, ray, segments, query, counters)
     }
 
@@ -106,6 +112,55 @@ pub trait Solver: Send + Sync {
         let found = self.find(field, ray, segments, query, counters);
         counters.term_visits += (counters.enclosures - before) * field.centres().len() as u64;
         found
+    }
+}
+
+/// A root function's point enclosure at the last segment end a restricted search could not
+/// tell the sign of ([`Solver::find_near`]), kept for the next search that asks at the same
+/// exact point: the runs of a ray's chords through cells with different active sets meet at
+/// one t, each run's search asking there; and a hit's shadow rays towards every light start
+/// at one point, on the surface, where only the whole sum can tell. On `random1000` and the
+/// 10,000-point model, a third of those enclosures (each over every term) were the one just
+/// computed.
+///
+/// The key is the exact point: the root function (by address), the ray's origin and the
+/// parameter, and the direction unless t = 0 — where o + t·v is o for every v. One is kept per
+/// tile's scratch, while the world it was computed in is fixed, so an address names one root
+/// function; and what a search finds does not depend on whether an enclosure came from here.
+#[derive(Debug, Default)]
+pub struct EndMemo {
+    last: Cell<Option<(EndKey, Interval)>>,
+}
+
+/// See [`EndMemo`]: the root function's address, o, t and v (0 at t = 0), as bits.
+type EndKey = (usize, [u64; 3], u64, [u64; 3]);
+
+impl EndMemo {
+    /// `root`'s enclosure at t along `ray`: the one kept, if it is for this point, else
+    /// `compute`'s, which is then kept.
+    pub fn at(
+        &self,
+        root: &RootFn,
+        ray: &Ray,
+        t: f64,
+        compute: impl FnOnce() -> Interval,
+    ) -> Interval {
+        let bits = |v: glam::DVec3| v.to_array().map(f64::to_bits);
+        let dir = if t == 0.0 { [0; 3] } else { bits(ray.dir) };
+        let key = (
+            std::ptr::from_ref(root) as usize,
+            bits(ray.origin),
+            t.to_bits(),
+            dir,
+        );
+        if let Some((k, e)) = self.last.get()
+            && k == key
+        {
+            return e;
+        }
+        let e = compute();
+        self.last.set(Some((key, e)));
+        e
     }
 }
 
@@ -208,5 +263,58 @@ impl FromStr for SolverKind {
                 "unknown solver {s:?}: choose interval, blinn, march or reference"
             )),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+    use gse_core::{AnyField, GravityPoint, GseModel, ShapeFamily, ShapeFn};
+
+    fn root(weight: f64) -> RootFn {
+        let points = vec![GravityPoint::new(DVec3::ZERO, weight).unwrap()];
+        let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
+        RootFn::of(&AnyField::Gse(
+            GseModel::new(points, 0.5, shape, gse_core::BumpFn::None).unwrap(),
+        ))
+    }
+
+    /// The memo gives back what it kept only for the same exact point of the same root
+    /// function: the same ray and t, or another direction from the same origin at t = 0.
+    #[test]
+    fn an_end_memo_answers_only_for_the_same_point() {
+        let (f, g) = (root(1.0), root(0.5));
+        let memo = EndMemo::default();
+        let o = DVec3::new(1.0, 2.0, 3.0);
+        let (a, b) = (Ray::new(o, DVec3::X), Ray::new(o, DVec3::Y));
+        let computed = Cell::new(0);
+        let at = |root: &RootFn, ray: &Ray, t: f64| {
+            memo.at(root, ray, t, || {
+                computed.set(computed.get() + 1);
+                root.value_enclosure(ray, t)
+            })
+        };
+        let first = at(&f, &a, 0.0);
+        assert_eq!(
+            at(&f, &b, 0.0),
+            first,
+            "t = 0 is the origin for every direction"
+        );
+        assert_eq!(computed.get(), 1);
+        at(&f, &a, 0.5);
+        at(&f, &a, 0.5);
+        assert_eq!(computed.get(), 2, "the same ray and t");
+        let other = at(&f, &b, 0.5);
+        assert_eq!(
+            computed.get(),
+            3,
+            "another direction at t ≠ 0 is another point"
+        );
+        assert_eq!(other, f.value_enclosure(&b, 0.5));
+        assert_eq!(at(&g, &b, 0.5), g.value_enclosure(&b, 0.5));
+        assert_eq!(computed.get(), 4, "another root function");
+        at(&g, &Ray::new(o + DVec3::X * 1e-12, DVec3::Y), 0.5);
+        assert_eq!(computed.get(), 5, "another origin");
     }
 }
