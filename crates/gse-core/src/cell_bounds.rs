@@ -26,8 +26,8 @@
 //! **Speed.** A term's range over a cell holds its range over every cell inside it, so a term
 //! whose range over a cell is already narrow (below [`FREEZE`] of the model's scale, shared out
 //! over the terms, and below [`RELATIVE`] of its own value, while all that a cell has frozen
-//! stays below [`SHARE`] of its value's distance from 0) is *frozen*: its range is added once to an interval the cell hands to its
-//! children, and it is not evaluated again beneath it. Deep cells then evaluate only the few
+//! stays below [`SHARE`] of its value's distance from 0) is *frozen*: its range is added once
+//! to an interval the cell hands to its children, and it is not evaluated again beneath it. Deep cells then evaluate only the few
 //! points near them. The frozen ranges are sound over the children (each holds the term over a
 //! larger cell), so only the enclosure's width, never its soundness, depends on the share. The
 //! work is capped ([`WORK`] term evaluations, or 50,000 a point: past it, every cell still holding 0 is kept as it

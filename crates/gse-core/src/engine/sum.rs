@@ -1413,8 +1413,8 @@ impl TermSum<super::InversePower> {
 
     /// An upper bound of the length of term `i`'s gradient over the axis-aligned box [lo, hi]:
     /// |w_i| · max |h'| over the box's argument range / d, the product rounded up by far more
-    /// than its two roundings (+∞ where h' is unbounded there).
-    /// The scalar form of [`TermSum::cell_terms`]' slopes, which the tests hold to its bits.
+    /// than its two roundings (+∞ where h' is unbounded there). The scalar form of
+    /// [`TermSum::cell_terms`]' slopes, which the tests hold to its bits.
     #[cfg(test)]
     pub(crate) fn cell_slope(&self, i: usize, lo: DVec3, hi: DVec3) -> f64 {
         let (a, b) = self.cell_arg(i, lo, hi);
