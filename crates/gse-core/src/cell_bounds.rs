@@ -110,13 +110,7 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
     if !far.radius.is_finite() {
         return None;
     }
-    let peak = g.shape().peak();
-    let scale: f64 = g.points().map(|(_, w)| w.abs()).sum::<f64>() * g.shape().h(peak);
-    let freeze = if scale.is_finite() {
-        FREEZE * scale / n as f64
-    } else {
-        0.0
-    };
+    let freeze = freeze_width(&g);
     let half = DVec3::splat(far.radius * (1.0 + 1e-12));
     let all: Vec<u32> = (0..n as u32).collect();
     // A surface too large for the cells at this size is tried again with cells twice as wide.
@@ -163,6 +157,17 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
         leaf *= 2.0;
     }
     None
+}
+
+/// The widest a term's range over a cell may be to freeze there: [`FREEZE`] of the model's
+/// scale Σ|φ_i|·h(s*), shared out over its terms.
+fn freeze_width(g: &PowerSum) -> f64 {
+    let scale: f64 = g.points().map(|(_, w)| w.abs()).sum::<f64>() * g.shape().h(g.shape().peak());
+    if scale.is_finite() {
+        FREEZE * scale / g.len() as f64
+    } else {
+        0.0
+    }
 }
 
 /// The octree's state while it is built.
@@ -386,6 +391,71 @@ impl Octree<'_> {
 mod tests {
     use super::*;
     use crate::rng::SplitMix64;
+
+    /// The far terms freeze in a cell that holds points of both signs, where the enclosure is
+    /// [−∞, +∞]: 400 points 40 away and a pair of opposite weights inside one octant of the
+    /// cube [−1, 1]³. The cube freezes the far 400 (each a few per cent of its own value wide
+    /// there), so its children evaluate the pair alone. With the enclosure's midpoint as the
+    /// value guess (0 there), nothing froze and each child evaluated all 402 again.
+    #[test]
+    fn far_terms_freeze_where_points_of_both_signs_are() {
+        let mut rng = SplitMix64::new(3);
+        let mut points = vec![
+            crate::GravityPoint::new(DVec3::new(0.5, 0.5, 0.5), 1.0).unwrap(),
+            crate::GravityPoint::new(DVec3::new(0.55, 0.5, 0.5), -0.6).unwrap(),
+        ];
+        for _ in 0..400 {
+            let dir = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            let w = rng.range(-0.3, 1.0);
+            points.push(crate::GravityPoint::new(dir.normalize() * 40.0, w).unwrap());
+        }
+        let shape = crate::ShapeFn::new(crate::ShapeFamily::InversePower, 2.0).unwrap();
+        let model = GseModel::new(points, 0.5, shape, crate::BumpFn::None).unwrap();
+        let g = inverse_power_sum(&model).unwrap();
+        let counts = Counts::default();
+        let mut octree = Octree {
+            g: &g,
+            far: Ball {
+                centre: DVec3::ZERO,
+                radius: 1e6,
+            },
+            leaf: 1.0,
+            freeze: freeze_width(&g),
+            counts: &counts,
+            most: CELLS,
+            most_work: WORK,
+            cells: Vec::new(),
+            sums: CellSums::default(),
+            visits: 0,
+            tag: 0,
+            parallel: false,
+            unflushed: 0,
+            ranges: Default::default(),
+            spare: Vec::new(),
+        };
+        let all: Vec<u32> = (0..g.len() as u32).collect();
+        octree.visit(
+            DVec3::splat(-1.0),
+            DVec3::ONE,
+            &all,
+            Interval::ZERO,
+            0.0,
+            0,
+            0,
+        );
+        octree.flush();
+        assert!(!octree.cells.is_empty(), "the pair's surface is kept");
+        // The cube's 402, then at most the pair in each of its eight children.
+        assert!(
+            counts.work() <= 402 + 8 * 2,
+            "{} term evaluations",
+            counts.work()
+        );
+    }
 
     /// A kept cell's ball holds the cell's eight corners, checked in outward-rounded interval
     /// arithmetic, for cells from 10⁻⁹ to 1 across at up to 10⁹ from the origin — where the
