@@ -1301,6 +1301,15 @@ fn weighted(ws: &L, lo: &L, hi: &L) -> LaneSpan {
     }
 }
 
+/// |w| · max(|dlo|, |dhi|) · `inv` (1/d) for h' within [dlo, dhi]: a term's gradient bound,
+/// rounded up by far more than its roundings (+∞ where h' is unbounded).
+#[inline(always)]
+fn slope_bound(w: f64, inv: f64, dlo: f64, dhi: f64) -> f64 {
+    let m = dlo.abs().max(dhi.abs()) * w.abs() * inv;
+    // Three rounded products and 1/d rounded: (1 + U)⁴ < 1 + 8U, and the last product.
+    select(m.is_nan(), f64::INFINITY, m * (1.0 + 8.0 * U))
+}
+
 /// The larger finite magnitude of two bounds (infinite bounds carry no rounding error).
 #[inline(always)]
 pub(crate) fn finite_mag(a: f64, b: f64) -> f64 {
@@ -1391,23 +1400,14 @@ impl TermSum<super::InversePower> {
                 (a[l], b[l]) = Self::units(inv[l], (near - err).max(0.0), far + err);
             }
             let r = self.shape.ranges_lanes(&[(); LANES], &a, &b);
-            for (l, &i) in idx.iter().enumerate().take(chunk.len()) {
-                out.push(scaled(self.weights[i], (r.h_lo[l], r.h_hi[l])));
-                slopes.push(self.slope_bound(i, r.dh_lo[l], r.dh_hi[l]));
-            }
-        }
-    }
-
-    /// |w_i| · max(|dlo|, |dhi|) / d for h' within [dlo, dhi], rounded up by far more than its
-    /// roundings (+∞ where h' is unbounded).
-    #[inline(always)]
-    fn slope_bound(&self, i: usize, dlo: f64, dhi: f64) -> f64 {
-        let m = dlo.abs().max(dhi.abs()) * self.weights[i].abs() * self.inv_unit[i];
-        // Three rounded products and 1/d rounded: (1 + U)⁴ < 1 + 8U, and the last product.
-        if m.is_nan() {
-            f64::INFINITY
-        } else {
-            m * (1.0 + 8.0 * U)
+            // `scaled` and `slope_bound` lane by lane, then the live lanes appended at once.
+            let ws = gather(&self.weights);
+            let spans: [Span; LANES] =
+                std::array::from_fn(|l| scaled(ws[l], (r.h_lo[l], r.h_hi[l])));
+            let bounds: L =
+                std::array::from_fn(|l| slope_bound(ws[l], inv[l], r.dh_lo[l], r.dh_hi[l]));
+            out.extend_from_slice(&spans[..chunk.len()]);
+            slopes.extend_from_slice(&bounds[..chunk.len()]);
         }
     }
 
@@ -1419,7 +1419,7 @@ impl TermSum<super::InversePower> {
     pub(crate) fn cell_slope(&self, i: usize, lo: DVec3, hi: DVec3) -> f64 {
         let (a, b) = self.cell_arg(i, lo, hi);
         let (_, (dlo, dhi)) = self.shape.ranges((), a, b);
-        self.slope_bound(i, dlo, dhi)
+        slope_bound(self.weights[i], self.inv_unit[i], dlo, dhi)
     }
 
     /// h at a world distance `u`: h(u / d).
