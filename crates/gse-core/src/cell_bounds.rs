@@ -118,23 +118,8 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
     while leaf <= far.radius {
         let (most, most_work) = (CELLS.max(CELLS_PER_POINT * n), WORK.max(WORK_PER_POINT * n));
         let build = |parallel: bool, counts: &Counts| {
-            let mut octree = Octree {
-                g: &g,
-                far,
-                leaf,
-                freeze,
-                counts,
-                most,
-                most_work,
-                cells: Vec::new(),
-                sums: CellSums::default(),
-                visits: 0,
-                tag: 0,
-                parallel,
-                unflushed: 0,
-                ranges: Default::default(),
-                spare: Vec::new(),
-            };
+            let mut octree = Octree::new(&g, far, (leaf, freeze), counts, (most, most_work));
+            octree.parallel = parallel;
             let (lo, hi) = (far.centre - half, far.centre + half);
             octree.visit(lo, hi, &all, Interval::ZERO, 0.0, 0, 0);
             octree.flush();
@@ -228,7 +213,36 @@ impl Counts {
     }
 }
 
-impl Octree<'_> {
+impl<'a> Octree<'a> {
+    /// The whole tree's state before its first visit (in order; `parallel` set after),
+    /// with leaves `leaf` wide, terms frozen up to `freeze` wide, and the caps `most`
+    /// (cells, work).
+    fn new(
+        g: &'a PowerSum,
+        far: Ball,
+        (leaf, freeze): (f64, f64),
+        counts: &'a Counts,
+        (most, most_work): (usize, usize),
+    ) -> Self {
+        Octree {
+            g,
+            far,
+            leaf,
+            freeze,
+            counts,
+            most,
+            most_work,
+            cells: Vec::new(),
+            sums: CellSums::default(),
+            visits: 0,
+            tag: 0,
+            parallel: false,
+            unflushed: 0,
+            ranges: Default::default(),
+            spare: Vec::new(),
+        }
+    }
+
     /// Counts `n` more term evaluations; the work done so far by all subtrees, at most the
     /// final total (what this one has not yet added counted in).
     fn count_work(&mut self, n: usize) -> usize {
@@ -347,14 +361,15 @@ impl Octree<'_> {
                 .into_par_iter()
                 .map(|k| {
                     let mut sub = Octree {
-                        cells: Vec::new(),
-                        sums: CellSums::default(),
-                        visits: 0,
                         tag: 8 * self.tag + u64::from(k) + 1,
-                        unflushed: 0,
-                        ranges: Default::default(),
-                        spare: Vec::new(),
-                        ..*self
+                        parallel: true,
+                        ..Octree::new(
+                            self.g,
+                            self.far,
+                            (self.leaf, self.freeze),
+                            self.counts,
+                            (self.most, self.most_work),
+                        )
                     };
                     let (l, h) = octant(k);
                     sub.visit(l, h, &still, frozen, slope, me, depth + 1);
@@ -417,26 +432,11 @@ mod tests {
         let model = GseModel::new(points, 0.5, shape, crate::BumpFn::None).unwrap();
         let g = inverse_power_sum(&model).unwrap();
         let counts = Counts::default();
-        let mut octree = Octree {
-            g: &g,
-            far: Ball {
-                centre: DVec3::ZERO,
-                radius: 1e6,
-            },
-            leaf: 1.0,
-            freeze: freeze_width(&g),
-            counts: &counts,
-            most: CELLS,
-            most_work: WORK,
-            cells: Vec::new(),
-            sums: CellSums::default(),
-            visits: 0,
-            tag: 0,
-            parallel: false,
-            unflushed: 0,
-            ranges: Default::default(),
-            spare: Vec::new(),
+        let far = Ball {
+            centre: DVec3::ZERO,
+            radius: 1e6,
         };
+        let mut octree = Octree::new(&g, far, (1.0, freeze_width(&g)), &counts, (CELLS, WORK));
         let all: Vec<u32> = (0..g.len() as u32).collect();
         octree.visit(
             DVec3::splat(-1.0),
@@ -478,23 +478,8 @@ mod tests {
                 rng.range(-1.0, 1.0),
             ) * offset;
             let hi = lo + DVec3::new(rng.range(0.5, 1.0), rng.range(0.5, 1.0), 1.0) * size;
-            let mut octree = Octree {
-                g: &g,
-                far,
-                leaf: 0.0,
-                freeze: 0.0,
-                counts: &Counts::default(),
-                most: CELLS,
-                most_work: WORK,
-                cells: Vec::new(),
-                sums: CellSums::default(),
-                visits: 0,
-                tag: 0,
-                parallel: false,
-                unflushed: 0,
-                ranges: Default::default(),
-                spare: Vec::new(),
-            };
+            let counts = Counts::default();
+            let mut octree = Octree::new(&g, far, (0.0, 0.0), &counts, (CELLS, WORK));
             octree.keep(lo, hi);
             let b = octree.cells[0];
             let r2 = Interval::point(b.radius).sqr().lo();
