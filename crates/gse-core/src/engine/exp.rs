@@ -11,7 +11,11 @@
 //!    the low bits of fl(t + M) hold k for step 4).
 //! 2. r = fl(fl(x − k·H) − fl(k·L)), with H + L ≈ ln 2 and H's significand 32 bits long
 //!    (fdlibm's split), so that k·H is exact for |k| < 2²¹.
-//! 3. p = e^r by its Taylor polynomial of degree 13, by Horner's rule.
+//! 3. p = e^r by its Taylor polynomial of degree 13, as 1 + (r + r²·Q(r)) with Q's twelve
+//!    coefficients by Estrin's scheme (pairs c + c'r, then pairs of those in r², then in r⁴
+//!    and r⁸), every step one fused multiply-add (`f64::mul_add`, correctly rounded on every
+//!    CPU, so the bits do not depend on it). Horner's rule would be thirteen dependent steps;
+//!    this is six, and the lanes' exps are most of a term's latency.
 //! 4. y = p · 2^k, with 2^k built from k's bits.
 //!
 //! **Error bound** (u = 2⁻⁵³). Let r* = x − k ln 2 exactly, so e^x = 2^k e^{r*}.
@@ -24,13 +28,20 @@
 //! - Truncation: |e^r − T₁₃(r)| ≤ ρ¹⁴/14! · e^ρ, below 0.075u relative to e^r ≥ e^{−ρ}.
 //! - Coefficients: ĉ_i = fl(1/i!) (exact for i ≤ 2), so |P̂(r) − T₁₃(r)| ≤ u Σ_{i≥3} ρ^i/i!
 //!   < 0.0073u, below 0.011u relative.
-//! - Horner: each step rounds a product and a sum, so the computed value is Σ ĉ_i r^i θ_i
-//!   with θ_i a product of at most 2i + 1 factors (1 ± u): |p − P̂(r)| ≤ Σ γ_{2i+1} ρ^i/i!
-//!   ≤ u(1 + 10⁻¹⁴) e^ρ (1 + 2ρ) < 2.395u, below 3.39u relative to e^{−ρ}.
+//! - Evaluation. Every pair a_j = ĉ_{2j+2} + ĉ_{2j+3}·r is > 0 (ĉ_{2j+3}/ĉ_{2j+2} ≤ ⅓ and
+//!   |r| < ρ) and is one rounding of its exact value; every later step adds products of
+//!   numbers ≥ 0 (pairs, r², r⁴, r⁸), so each rounding is relative and the computed Q is
+//!   Q*(1 + θ) with Q* the exact polynomial in r and |θ| ≤ γ₁₁ (the longest chain: a pair's
+//!   rounding, r⁸'s seven, the two fused steps above it and the last: 11 factors (1 ± u)).
+//!   r²·Q carries r²'s rounding too (γ₁₂), and t = fl(r + r²·Q) one more: |t − (r + r²Q*)|
+//!   ≤ 12.01u·r²Q* + u|r + r²Q*| ≤ (12.01·0.0677 + 0.4143)u < 1.227u, below 1.74u relative
+//!   to e^r ≥ e^{−ρ}; 1 + t rounds once more (u relative). So |p − P̂(r)| < 2.75u relative.
+//!   (Where r² underflows, |r| < 2⁻⁵¹⁰, the roundings below r² are absolute, below 2⁻¹⁰⁷⁴
+//!   each: nothing beside p ≈ 1.)
 //! - Scaling by 2^k is exact while the result is normal: x ≥ −708 gives k ≥ −1021 and
 //!   p ≥ 0.70, above 2⁻¹⁰²²; x ≤ 709 gives k ≤ 1023 and p·2^k < 1.28·10³⁰⁸, finite.
 //!
-//! In all, |y − e^x| ≤ 4.19u·e^x ≤ 4.2u·|y|: [`EXP_REL`] = 5u holds it with room. Outside the
+//! In all, |y − e^x| ≤ 3.55u·e^x ≤ 3.6u·|y|: [`EXP_REL`] = 5u holds it with room. Outside the
 //! range, [`exp_bounds`] gives [0, e^−708·(1 + ε)] below and [e^709·(1 − ε), +∞] above.
 
 use super::shape::Span;
@@ -84,10 +95,16 @@ pub fn exp(x: f64) -> f64 {
     let shifted = x * LOG2_E + ROUNDER;
     let k = shifted - ROUNDER;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut p = TAYLOR[13];
-    for c in TAYLOR[..13].iter().rev() {
-        p = *c + r * p;
-    }
+    let c = &TAYLOR;
+    let pair = |i: usize| c[i + 1].mul_add(r, c[i]);
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let low = pair(4).mul_add(r2, pair(2));
+    let mid = pair(8).mul_add(r2, pair(6));
+    let high = pair(12).mul_add(r2, pair(10));
+    let q = high.mul_add(r8, mid.mul_add(r4, low));
+    let p = 1.0 + r2.mul_add(q, r);
     // The low 12 bits of fl(t + M)'s significand field are k mod 2¹² (2⁵¹ ≡ 0), so those bits
     // plus 1023, shifted into the exponent field, are 2^k for −1022 ≤ k ≤ 1023.
     let scale = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);

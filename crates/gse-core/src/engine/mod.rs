@@ -353,7 +353,10 @@ impl RootFn {
                 #[inline(always)]
                 || s.value_enclosure(ray, t),
             ),
-            Kind::Gse(s) => s.value_enclosure(ray, t),
+            Kind::Gse(s) => simd::widest(
+                #[inline(always)]
+                || s.value_enclosure(ray, t),
+            ),
             Kind::Field(f) | Kind::Reference(f) => f.value_enclosure(ray, t),
         )
     }
@@ -361,7 +364,10 @@ impl RootFn {
     /// S enclosed over the axis-aligned box [lo, hi], where the engine handles the family;
     /// `None` for F itself (the field has no box enclosure of its own yet).
     pub fn enclose_cell(&self, lo: DVec3, hi: DVec3) -> Option<Interval> {
-        on_term_sum!(&self.kind, s => Some(s.enclose_cell(lo, hi)),
+        on_term_sum!(&self.kind, s => Some(simd::widest(
+                #[inline(always)]
+                || s.enclose_cell(lo, hi),
+            )),
             Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
         )
     }
@@ -369,7 +375,10 @@ impl RootFn {
     /// S enclosed over a tile's frustum slab, where the engine handles the family; `None`
     /// otherwise (as for boxes).
     pub fn enclose_slab(&self, slab: &FrustumSlab) -> Option<Interval> {
-        on_term_sum!(&self.kind, s => Some(s.enclose_slab(slab)),
+        on_term_sum!(&self.kind, s => Some(simd::widest(
+                #[inline(always)]
+                || s.enclose_slab(slab),
+            )),
             Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
         )
     }

@@ -25,20 +25,31 @@
 //!
 //! Every copy computes the same bits: the engine uses only IEEE operations that are
 //! correctly rounded whatever the instruction (+, −, ×, ÷, √, comparisons, min and max of
-//! non-NaN numbers) and never asks the compiler to fuse or reorder them, so an image and its
-//! counters do not depend on the machine (the tests run every copy the CPU can and compare).
+//! non-NaN numbers, and the fused multiply-adds it asks for by `f64::mul_add`) and never lets
+//! the compiler fuse or reorder others, so an image and its counters do not depend on the
+//! machine (the tests run every copy the CPU can and compare). The AVX2 copy is compiled with
+//! FMA too, so that `mul_add` is one instruction (the engine's exp, sin and cos are chains of
+//! them); the baseline copy gets it from libm's `fma`, correctly rounded and slow, on the rare
+//! CPU without AVX2.
 
 /// Runs `f`, compiled with AVX2 when the CPU has it. `f` is inlined into the AVX2 copy, so
 /// everything it inlines is compiled for AVX2 too.
 #[inline(always)]
 pub(super) fn widest<R>(f: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
+    if has_avx2() {
         #[allow(unsafe_code)]
-        // SAFETY: `avx2` only needs the CPU to have AVX2, which was checked just above.
+        // SAFETY: `avx2` only needs the CPU to have AVX2 and FMA, which was checked just above.
         return unsafe { avx2(f) };
     }
     f()
+}
+
+/// Whether the CPU has what [`widest`]'s copy is compiled for: AVX2 and FMA (a cached check).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// Whether the CPU has the AVX-512 subsets [`avx512_copy`] is compiled for (a cached check).
@@ -46,7 +57,8 @@ pub(super) fn widest<R>(f: impl FnOnce() -> R) -> R {
 pub(super) fn has_avx512() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx512f")
+        has_avx2()
+            && std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("avx512dq")
             && std::arch::is_x86_feature_detected!("avx512vl")
     }
@@ -60,8 +72,8 @@ pub(super) fn avx512_copy<R>(f: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
     if has_avx512() {
         #[allow(unsafe_code)]
-        // SAFETY: `avx512` needs AVX-512 F, DQ and VL (and the AVX2 they imply), checked by
-        // `has_avx512` just above.
+        // SAFETY: `avx512` needs AVX-512 F, DQ and VL, AVX2 and FMA, checked by `has_avx512`
+        // just above.
         return unsafe { avx512(f) };
     }
     widest(f)
@@ -69,14 +81,14 @@ pub(super) fn avx512_copy<R>(f: impl FnOnce() -> R) -> R {
 
 /// `f()` compiled with AVX-512.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
 fn avx512<R>(f: impl FnOnce() -> R) -> R {
     f()
 }
 
-/// `f()` compiled with AVX2.
+/// `f()` compiled with AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn avx2<R>(f: impl FnOnce() -> R) -> R {
     f()
 }
@@ -88,7 +100,7 @@ pub(super) fn every_build<R>(f: impl Fn() -> R) -> Vec<R> {
     let mut out = vec![f()];
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if has_avx2() {
             #[allow(unsafe_code)]
             // SAFETY: checked just above.
             out.push(unsafe { avx2(&f) });

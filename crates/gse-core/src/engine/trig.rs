@@ -10,7 +10,8 @@
 //! 2. r = ((x − k·P₁) − k·P₂) − fl(k·P₃), π/2 ≈ P₁ + P₂ + P₃ with P₁ and P₂ of 33 significant
 //!    bits, so that k·P₁ and k·P₂ are exact.
 //! 3. sin r = r·Q(r²) and cos r = C(r²) by their Taylor polynomials to r¹⁷ and r¹⁶ (Horner's
-//!    rule in z = r²); k mod 4 picks ±sin r or ±cos r (exact).
+//!    rule in z = r², each step one fused multiply-add: `f64::mul_add`, correctly rounded on
+//!    every CPU); k mod 4 picks ±sin r or ±cos r (exact).
 //!
 //! **Error bound** (u = 2⁻⁵³, all absolute: the values are at most 1).
 //! - |fl(x·2/π) − 2x/π| ≤ 2²⁰·2u·(2/π) < 10⁻⁹, so |r*| = |x − kπ/2| ≤ π/4 + 10⁻⁹ < ρ = 0.7855.
@@ -19,14 +20,15 @@
 //!   value below 2⁻⁴⁶, the last difference one of a value below ρ; π/2 − P₁ − P₂ − P₃ is below
 //!   2⁻¹¹⁹, times |k| < 2²⁰. So |r − r*| ≤ 1.58u, which moves sin and cos by at most as much.
 //! - Truncation: ρ¹⁹/19! < 10⁻¹⁹ and ρ¹⁸/18! < 3·10⁻¹⁸, both below 0.03u.
-//! - z = fl(r²) within u·z of r², z ≤ ρ² < 0.617. Horner in z gives Σ q_j ẑ^j θ_j with θ_j a
-//!   product of at most 2j + 1 factors (1 ± u), so |Q̂ − Q(ẑ)| ≤ u Σ (2j + 1) z^j/(2j + 1)!
-//!   < 1.33u and |Ĉ − C(ẑ)| ≤ u Σ (2j + 1) z^j/(2j)! < 2.01u; z's own error moves Q by at most
-//!   |Q'|·uz < 0.11u and C by |C'|·uz < 0.34u (coefficients rounded once each: below 0.01u).
-//!   The product r·Q̂ is one more rounding (|rQ| < ρ): sin within ρ(1.33 + 0.11 + 0.01)u + uρ
-//!   < 1.93u, cos within 2.36u, of the exact functions at r.
+//! - z = fl(r²) within u·z of r², z ≤ ρ² < 0.617. Horner in z, one rounding a step, gives
+//!   Σ q_j ẑ^j θ_j with θ_j a product of at most j + 1 factors (1 ± u), so
+//!   |Q̂ − Q(ẑ)| ≤ u Σ (j + 1) z^j/(2j + 1)! < 1.22u and |Ĉ − C(ẑ)| ≤ u Σ (j + 1) z^j/(2j)!
+//!   < 1.67u; z's own error moves Q by at most |Q'|·uz < 0.11u and C by |C'|·uz < 0.34u
+//!   (coefficients rounded once each: below 0.01u). The product r·Q̂ is one more rounding
+//!   (|rQ| < ρ): sin within ρ(1.22 + 0.11 + 0.01)u + uρ < 1.84u, cos within 2.02u, of the exact
+//!   functions at r.
 //!
-//! In all, |ŝ − sin x| ≤ 3.51u and |ĉ − cos x| ≤ 3.94u: [`TRIG_ABS`] = 5u holds both with room.
+//! In all (reduction, evaluation and truncation), |ŝ − sin x| ≤ 3.45u and |ĉ − cos x| ≤ 3.63u: [`TRIG_ABS`] = 5u holds both with room.
 
 use super::shape::Span;
 
@@ -84,8 +86,8 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let z = r * r;
     let (mut q, mut c) = (SIN[8], COS[8]);
     for j in (0..8).rev() {
-        q = SIN[j] + z * q;
-        c = COS[j] + z * c;
+        q = z.mul_add(q, SIN[j]);
+        c = z.mul_add(c, COS[j]);
     }
     let s = r * q;
     // The quadrant, k mod 4, from the low bits of fl(t + M) (two's complement, as in `exp`).
