@@ -99,6 +99,23 @@ pub trait TermShape: Clone + Debug + PartialEq + Send + Sync {
         self.ranges(p, lo, hi).0
     }
 
+    /// [`TermShape::value_range`] for [`LANES`] terms at once, the same bits lane by lane, as
+    /// the lower and upper bounds. The default takes the h part of
+    /// [`TermShape::ranges_lanes`] (the same bits: every shape's h range is computed apart
+    /// from its h'); a shape whose h' costs as much as h overrides it so that point values do
+    /// not compute h' only to drop it (the compiler does not drop it: the ranges go through
+    /// memory).
+    #[inline(always)]
+    fn value_ranges_lanes(
+        &self,
+        p: &[Self::Param; LANES],
+        lo: &Lanes,
+        hi: &Lanes,
+    ) -> (Lanes, Lanes) {
+        let r = self.ranges_lanes(p, lo, hi);
+        (r.h_lo, r.h_hi)
+    }
+
     /// The argument beyond which the term is only its [`TermShape::tail`]: culled without
     /// evaluating h. +∞ where there is no such argument.
     fn cutoff(&self, _p: Self::Param) -> f64 {

@@ -240,6 +240,29 @@ impl InversePower {
         out
     }
 
+    /// [`TermShape::value_range`] over lanes, with the power s^-k from 1/s by `pow`: h at
+    /// both ends, the hull, the peak where it lies inside (at s = 0, 1/s = ∞ gives h = −∞, as
+    /// the scalar branch does).
+    #[inline(always)]
+    fn value_lanes_with(&self, lo: &Lanes, hi: &Lanes, pow: impl Fn(f64) -> f64) -> (Lanes, Lanes) {
+        let at = |s: &Lanes| -> Lanes {
+            let mut h = [0.0; LANES];
+            for l in 0..LANES {
+                h[l] = pow(1.0 / s[l]) * (s[l] - 1.0);
+            }
+            h
+        };
+        let (ha, hb) = (at(lo), at(hi));
+        let (mut h_lo, mut h_hi) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            let peak = lo[l] < self.peak && self.peak < hi[l];
+            let h_max = if peak { self.h_peak } else { ha[l].max(hb[l]) };
+            h_lo[l] = self.down(ha[l].min(hb[l]), 0.0);
+            h_hi[l] = self.up(h_max, 0.0);
+        }
+        (h_lo, h_hi)
+    }
+
     /// x widened down by the relative term error and an absolute error `abs`. `term_err` is
     /// twice the derived relative error and `abs` 1.5 times the derived absolute one, so the
     /// widening's own two roundings (each ≤ u of numbers at most |x| + abs) are inside the
@@ -355,6 +378,28 @@ impl TermShape for InversePower {
                     out.set(l, self.ranges((), lo[l], hi[l]));
                 }
                 out
+            }
+        }
+    }
+
+    /// With an integer k ≤ 4, the power chosen once and each lane [`TermShape::value_range`]'s
+    /// code without its branch (the same bits: h's power is the one `ranges` takes, too).
+    #[inline(always)]
+    fn value_ranges_lanes(&self, _: &[(); LANES], lo: &Lanes, hi: &Lanes) -> (Lanes, Lanes) {
+        match self.k_int {
+            Some(1) => self.value_lanes_with(lo, hi, |r| r),
+            Some(2) => self.value_lanes_with(lo, hi, |r| r * r),
+            Some(3) => self.value_lanes_with(lo, hi, |r| r * r * r),
+            Some(4) => self.value_lanes_with(lo, hi, |r| {
+                let r2 = r * r;
+                r2 * r2
+            }),
+            _ => {
+                let (mut h_lo, mut h_hi) = ([0.0; LANES], [0.0; LANES]);
+                for l in 0..LANES {
+                    (h_lo[l], h_hi[l]) = self.value_range((), lo[l], hi[l]);
+                }
+                (h_lo, h_hi)
             }
         }
     }

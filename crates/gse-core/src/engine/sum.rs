@@ -881,6 +881,27 @@ impl<S: TermShape> TermSum<S> {
         r
     }
 
+    /// h alone over chunk `c`'s argument ranges, or the tail's past the cut-off, as
+    /// [`TermSum::chunk_ranges`] (point values, which need no h').
+    #[inline(always)]
+    fn chunk_value_ranges(&self, c: usize, chunk: &ArgLanes) -> (L, L) {
+        let base = c * LANES;
+        let lanes = |op: &dyn Fn(usize) -> f64| -> L { std::array::from_fn(op) };
+        let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
+        let tail: [bool; LANES] = std::array::from_fn(|l| chunk.lo[l] >= self.shape.cutoff(ps[l]));
+        let (mut lo, mut hi) = self.shape.value_ranges_lanes(
+            &ps,
+            &lanes(&|l| select(tail[l], 0.0, chunk.lo[l])),
+            &lanes(&|l| select(tail[l], 0.0, chunk.hi[l])),
+        );
+        for l in 0..LANES {
+            let (t0, t1) = self.shape.tail(ps[l]).0;
+            lo[l] = select(tail[l], t0, lo[l]);
+            hi[l] = select(tail[l], t1, hi[l]);
+        }
+        (lo, hi)
+    }
+
     /// Adds chunk `c`'s terms w·h and w·h'·s' (from its ranges `r`) to the running sums,
     /// leaving out term `skip` and the padding.
     #[inline(always)]
@@ -1139,8 +1160,8 @@ impl<S: TermShape> PointValues for TermSum<S> {
 impl<S: TermShape> TermSum<S> {
     /// The value's enclosure at point `j` of `points` without a complement, [`LANES`] terms at
     /// a time: each lane's argument bounds are [`TermSum::point_args`]'s operations, its
-    /// range [`TermSum::chunk_ranges`]' (the bounds the segment enclosures use, at a point),
-    /// summed into per-lane running sums (any order: the rounding bound holds for all).
+    /// range [`TermSum::chunk_value_ranges`]' (the h bounds the segment enclosures use, at a
+    /// point), summed into per-lane running sums (any order: the rounding bound holds for all).
     #[inline(always)]
     fn value_lanes<const N: usize>(&self, points: &RayPoints<N>, j: usize) -> Interval {
         let (x, mag) = (points.x[j], points.mag[j]);
@@ -1156,8 +1177,8 @@ impl<S: TermShape> TermSum<S> {
                 let err = point_err(mag, d);
                 (args.lo[l], args.hi[l]) = Self::units(inv[l], (d - err).max(0.0), d + err);
             }
-            let r = self.chunk_ranges(base / LANES, &args);
-            f.add(&weighted(&ws, &r.h_lo, &r.h_hi), self.n - base);
+            let (lo, hi) = self.chunk_value_ranges(base / LANES, &args);
+            f.add(&weighted(&ws, &lo, &hi), self.n - base);
         }
         let mut f = f.total();
         f.add((self.offset, self.offset));
@@ -1577,8 +1598,23 @@ mod tests {
                         if h >= lo[l] { h } else { lo[l] }
                     });
                     let lanes = shape.ranges_lanes(&[p; LANES], &lo, &hi);
+                    let values = shape.value_ranges_lanes(&[p; LANES], &lo, &hi);
                     for l in 0..LANES {
                         let ((a, b), (d, e)) = shape.ranges(p, lo[l], hi[l]);
+                        // Point values' ranges: the value range's bits, and the h part's.
+                        let (va, vb) = shape.value_range(p, lo[l], hi[l]);
+                        assert!(
+                            same(values.0[l], va)
+                                && same(values.1[l], vb)
+                                && same(va, a)
+                                && same(vb, b),
+                            "{shape:?} over [{}, {}]: value lanes {:?}, value {:?}, ranges {:?}",
+                            lo[l],
+                            hi[l],
+                            (values.0[l], values.1[l]),
+                            (va, vb),
+                            (a, b)
+                        );
                         let got = (lanes.h_lo[l], lanes.h_hi[l], lanes.dh_lo[l], lanes.dh_hi[l]);
                         assert!(
                             same(got.0, a) && same(got.1, b) && same(got.2, d) && same(got.3, e),
