@@ -603,6 +603,8 @@ impl GseSum {
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.
+    // Inlined into the caller's vector copy (`simd.rs`), whose FMA the engine's exp needs.
+    #[inline(always)]
     pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
         let [f] = self.values_at(ray, [t]);
         f

@@ -972,6 +972,8 @@ impl<S: TermShape> TermSum<S> {
     }
 
     /// Encloses the sum at the exact parameter `t` of `ray`.
+    // Inlined into the caller's vector copy (`simd.rs`), whose FMA the engine's exp needs.
+    #[inline(always)]
     pub fn value_enclosure(&self, ray: &Ray, t: f64) -> Interval {
         let [f] = self.values_at(ray, [t]);
         f
@@ -979,6 +981,8 @@ impl<S: TermShape> TermSum<S> {
 
     /// Encloses the sum over a tile's frustum slab (value only): each distance from the
     /// slab's axis segment, widened by its radius.
+    // Inlined into the caller's vector copy (`simd.rs`), whose FMA the engine's exp needs.
+    #[inline(always)]
     pub fn enclose_slab(&self, slab: &FrustumSlab) -> Interval {
         let mut seg = Segment::new(&slab.axis, slab.t);
         seg.radius = slab.radius;
@@ -990,6 +994,8 @@ impl<S: TermShape> TermSum<S> {
     }
 
     /// Encloses the sum over the axis-aligned box [lo, hi] (value only).
+    // Inlined into the caller's vector copy (`simd.rs`), whose FMA the engine's exp needs.
+    #[inline(always)]
     pub fn enclose_cell(&self, lo: DVec3, hi: DVec3) -> Interval {
         let [f] = self.values_from(|i| [self.cell_arg(i, lo, hi)]);
         f
