@@ -39,7 +39,7 @@
 // Lane loops index several arrays by the lane, on purpose: each becomes one vector operation.
 #![allow(clippy::needless_range_loop)]
 
-use super::shape::{LANES, Lanes, Span, widen};
+use super::shape::{LANES, Lanes, widen};
 use super::sum::{ArgLanes, EndLanes, LaneAcc, PointValues, RayPoints, Segment, tighten};
 use super::wide::{self, ENTIRE, W, sin_cos};
 use super::wide_lanes::WL;
@@ -126,6 +126,8 @@ trait Range: Num {
     fn sin_cos(self) -> (Self, Self);
     /// The [`InversePower`] shape's ranges of h and h' over self.
     fn inverse_power(self, shape: &InversePower) -> (Self, Self);
+    /// Its range of h alone (the same bits as the first of [`Range::inverse_power`]).
+    fn inverse_power_value(self, shape: &InversePower) -> Self;
 }
 
 impl Range for W {
@@ -159,6 +161,9 @@ impl Range for W {
     fn inverse_power(self, shape: &InversePower) -> (W, W) {
         let (h, dh) = shape.ranges((), self.lo, self.hi);
         (W::of(h), W::of(dh))
+    }
+    fn inverse_power_value(self, shape: &InversePower) -> W {
+        W::of(shape.value_range((), self.lo, self.hi))
     }
 }
 
@@ -198,6 +203,19 @@ impl<const N: usize> Range for WL<N> {
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         WL::sin_cos(self)
+    }
+    #[inline(always)]
+    fn inverse_power_value(self, shape: &InversePower) -> Self {
+        let mut h = self;
+        for c in 0..N / LANES {
+            let part =
+                |x: &[f64; N]| -> Lanes { x[c * LANES..(c + 1) * LANES].try_into().unwrap() };
+            let (lo, hi) = shape.value_ranges_lanes(&[(); LANES], &part(&self.lo), &part(&self.hi));
+            let at = c * LANES..(c + 1) * LANES;
+            h.lo[at.clone()].copy_from_slice(&lo);
+            h.hi[at].copy_from_slice(&hi);
+        }
+        WL::new(h.lo, h.hi)
     }
     #[inline(always)]
     fn inverse_power(self, shape: &InversePower) -> (Self, Self) {
@@ -602,6 +620,30 @@ impl GseSum {
         Self::partials(phi, s, p, sh.c.map(R::splat), g)
     }
 
+    /// A term's T alone over s × δ (point values): [`GseSum::term_range`]'s T by the same
+    /// operations, without the partials (held to its bits by the tests).
+    #[inline(always)]
+    fn term_value<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> R {
+        let p = match &self.part {
+            Part::InversePower(shape, _) => s.inverse_power_value(shape),
+            _ => {
+                let r = s.mul_nonneg(R::splat(sh.inv)).clamp(0.0, 1.0);
+                s.add_f(-1.0).mul_nonneg(self.f_range(r).0)
+            }
+        };
+        let t = p.scale(phi);
+        match self.ripple {
+            Some(rp) => {
+                let b = Self::g_range(rp, s).0 * (s - R::cst(1.0));
+                match sh.c {
+                    Some(c) => t + b.mul_nonneg(R::splat(c)),
+                    None => t + b,
+                }
+            }
+            None => t,
+        }
+    }
+
     /// Encloses the sum at the exact parameter `t` of `ray`.
     // Inlined into the caller's vector copy (`simd.rs`), whose FMA the engine's exp needs.
     #[inline(always)]
@@ -660,38 +702,41 @@ impl PointValues for GseSum {
     #[inline(always)]
     fn values_at<const N: usize>(&self, ray: &Ray, ts: [f64; N]) -> [Interval; N] {
         thread_local! {
-            static ARGS: Cell<Vec<Span>> = const { Cell::new(Vec::new()) };
+            static ARGS: Cell<Vec<(Lanes, Lanes)>> = const { Cell::new(Vec::new()) };
         }
         let n = self.points.len();
         let chunks = n.div_ceil(LANES);
         let points = RayPoints::new(ray, ts);
         let mut args = ARGS.take();
-        // Point j's arguments are args[i * N + j].
+        // Point j's arguments for chunk c are args[c * N + j].
         args.clear();
-        for i in 0..chunks * LANES {
-            for a in self.points.point_args(i, &points) {
-                args.push(a);
+        for c in 0..chunks {
+            for j in 0..N {
+                args.push(self.points.point_arg_lanes(c, &points, j));
             }
         }
         // A plain loop, inlined into the caller's vector code (`std::array::from_fn` around
         // this body stays out of line).
         let mut out = [Interval::EMPTY; N];
         for (j, o) in out.iter_mut().enumerate() {
-            let at = |i: usize| args[i * N + j];
+            let at = |c: usize| &args[c * N + j];
             // The padding repeats the last term, which changes no maximum.
-            let greatest = |f: fn(Span) -> f64| {
-                (0..chunks * LANES).fold(f64::NEG_INFINITY, |m, i| m.max(f(at(i))))
+            let greatest = |f: fn(&(Lanes, Lanes)) -> &Lanes| {
+                let mut m = [f64::NEG_INFINITY; LANES];
+                for c in 0..chunks {
+                    let x = f(at(c));
+                    for l in 0..LANES {
+                        m[l] = if x[l] > m[l] { x[l] } else { m[l] };
+                    }
+                }
+                m.into_iter().fold(f64::NEG_INFINITY, f64::max)
             };
-            let delta = W::new(greatest(|a| a.0), greatest(|a| a.1));
+            let delta = W::new(greatest(|a| &a.0), greatest(|a| &a.1));
             let sh = self.shared(delta);
             let mut f = LaneAcc::default();
             for c in 0..chunks {
-                let arg = |l: usize| at(c * LANES + l);
-                let s = WL::new(
-                    std::array::from_fn(|l| arg(l).0),
-                    std::array::from_fn(|l| arg(l).1),
-                );
-                let v = self.term_range(self.points.weight_lanes(c), s, &sh).0;
+                let (lo, hi) = at(c);
+                let v = self.term_value(self.points.weight_lanes(c), WL::new(*lo, *hi), &sh);
                 f.add_lanes(&v.lo, &v.hi, n - c * LANES);
             }
             *o = f.total().interval(n);
@@ -878,6 +923,18 @@ mod tests {
                             && W::same_bits(ts4.lane(l), ts.lane(l))
                             && W::same_bits(td4.lane(l), td.lane(l)),
                         "four lanes against eight, lane {l}"
+                    );
+                }
+                // The value alone (point values): T's bits, eight lanes and one.
+                let value = sum.term_value(phi, lanes, &sh);
+                for l in 0..2 * LANES {
+                    let one = sum.term_value(phi[l], s[l], &sh);
+                    assert!(
+                        W::same_bits(value.lane(l), v.lane(l)) && W::same_bits(one, v.lane(l)),
+                        "{m:?} lane {l}'s value alone over {:?}: {:?}, {one:?} ≠ {:?}",
+                        s[l],
+                        value.lane(l),
+                        v.lane(l)
                     );
                 }
                 for l in 0..2 * LANES {

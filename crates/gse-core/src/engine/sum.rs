@@ -586,6 +586,33 @@ impl<S: TermShape> TermSum<S> {
         out
     }
 
+    /// [`TermSum::point_args`] at point `j` of `points` for chunk `c`'s terms at once (the
+    /// same operations, so the same bits), as the lower and upper bounds.
+    #[inline(always)]
+    pub(super) fn point_arg_lanes<const N: usize>(
+        &self,
+        c: usize,
+        points: &RayPoints<N>,
+        j: usize,
+    ) -> (L, L) {
+        let (x, mag) = (points.x[j], points.mag[j]);
+        let chunk = |v: &[f64]| -> L { v[c * LANES..(c + 1) * LANES].try_into().unwrap() };
+        let (xs, ys, zs, inv) = (
+            chunk(&self.xs),
+            chunk(&self.ys),
+            chunk(&self.zs),
+            chunk(&self.inv_unit),
+        );
+        let (mut lo, mut hi) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            let (rx, ry, rz) = (x.x - xs[l], x.y - ys[l], x.z - zs[l]);
+            let d = (rx * rx + ry * ry + rz * rz).sqrt();
+            let err = point_err(mag, d);
+            (lo[l], hi[l]) = Self::units(inv[l], (d - err).max(0.0), d + err);
+        }
+        (lo, hi)
+    }
+
     /// The argument's bounds over the box [lo, hi] for term `i`.
     #[inline]
     fn cell_arg(&self, i: usize, lo: DVec3, hi: DVec3) -> Span {
@@ -1170,19 +1197,11 @@ impl<S: TermShape> TermSum<S> {
     /// point), summed into per-lane running sums (any order: the rounding bound holds for all).
     #[inline(always)]
     fn value_lanes<const N: usize>(&self, points: &RayPoints<N>, j: usize) -> Interval {
-        let (x, mag) = (points.x[j], points.mag[j]);
         let mut f = LaneAcc::default();
         for base in (0..self.n).step_by(LANES) {
-            let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
-            let (xs, ys, zs) = (chunk(&self.xs), chunk(&self.ys), chunk(&self.zs));
-            let (inv, ws) = (chunk(&self.inv_unit), chunk(&self.weights));
+            let ws = self.weight_lanes(base / LANES);
             let mut args = ArgLanes::default();
-            for l in 0..LANES {
-                let (rx, ry, rz) = (x.x - xs[l], x.y - ys[l], x.z - zs[l]);
-                let d = (rx * rx + ry * ry + rz * rz).sqrt();
-                let err = point_err(mag, d);
-                (args.lo[l], args.hi[l]) = Self::units(inv[l], (d - err).max(0.0), d + err);
-            }
+            (args.lo, args.hi) = self.point_arg_lanes(base / LANES, points, j);
             let (lo, hi) = self.chunk_value_ranges(base / LANES, &args);
             f.add(&weighted(&ws, &lo, &hi), self.n - base);
         }
