@@ -878,12 +878,11 @@ impl<S: TermShape> TermSum<S> {
         self.enclosure(f, df)
     }
 
-    /// h and h' over chunk `c`'s argument ranges, or the tail past the cut-off. Each step is
-    /// one operation over all lanes, which the compiler turns into one vector instruction.
+    /// Chunk `c`'s parameters, which lanes are past the cut-off (their terms are the tail),
+    /// and the argument bounds the shape is evaluated at: the chunk's, 0 in the tail's lanes.
     #[inline(always)]
-    fn chunk_ranges(&self, c: usize, chunk: &ArgLanes) -> LaneRanges {
+    fn chunk_args(&self, c: usize, chunk: &ArgLanes) -> ([S::Param; LANES], [bool; LANES], L, L) {
         let base = c * LANES;
-        let lanes = |op: &dyn Fn(usize) -> f64| -> L { std::array::from_fn(op) };
         // Whole chunks loaded at once: one bounds check, not one a lane, which would split
         // the lanes' code into blocks that do not vectorise.
         let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
@@ -892,11 +891,17 @@ impl<S: TermShape> TermSum<S> {
         // normal numbers: at the cut-off they may be 0 and their widenings subnormal, which
         // costs a microcode assist per operation on many CPUs.
         let tail: [bool; LANES] = std::array::from_fn(|l| chunk.lo[l] >= self.shape.cutoff(ps[l]));
-        let mut r = self.shape.ranges_lanes(
-            &ps,
-            &lanes(&|l| select(tail[l], 0.0, chunk.lo[l])),
-            &lanes(&|l| select(tail[l], 0.0, chunk.hi[l])),
-        );
+        let lo = std::array::from_fn(|l| select(tail[l], 0.0, chunk.lo[l]));
+        let hi = std::array::from_fn(|l| select(tail[l], 0.0, chunk.hi[l]));
+        (ps, tail, lo, hi)
+    }
+
+    /// h and h' over chunk `c`'s argument ranges, or the tail past the cut-off. Each step is
+    /// one operation over all lanes, which the compiler turns into one vector instruction.
+    #[inline(always)]
+    fn chunk_ranges(&self, c: usize, chunk: &ArgLanes) -> LaneRanges {
+        let (ps, tail, lo, hi) = self.chunk_args(c, chunk);
+        let mut r = self.shape.ranges_lanes(&ps, &lo, &hi);
         for l in 0..LANES {
             let ((t0, t1), (e0, e1)) = self.shape.tail(ps[l]);
             let tail = tail[l];
@@ -912,15 +917,8 @@ impl<S: TermShape> TermSum<S> {
     /// [`TermSum::chunk_ranges`] (point values, which need no h').
     #[inline(always)]
     fn chunk_value_ranges(&self, c: usize, chunk: &ArgLanes) -> (L, L) {
-        let base = c * LANES;
-        let lanes = |op: &dyn Fn(usize) -> f64| -> L { std::array::from_fn(op) };
-        let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
-        let tail: [bool; LANES] = std::array::from_fn(|l| chunk.lo[l] >= self.shape.cutoff(ps[l]));
-        let (mut lo, mut hi) = self.shape.value_ranges_lanes(
-            &ps,
-            &lanes(&|l| select(tail[l], 0.0, chunk.lo[l])),
-            &lanes(&|l| select(tail[l], 0.0, chunk.hi[l])),
-        );
+        let (ps, tail, lo, hi) = self.chunk_args(c, chunk);
+        let (mut lo, mut hi) = self.shape.value_ranges_lanes(&ps, &lo, &hi);
         for l in 0..LANES {
             let (t0, t1) = self.shape.tail(ps[l]).0;
             lo[l] = select(tail[l], t0, lo[l]);
