@@ -23,6 +23,13 @@
 //! frozen terms add over it, value and gradient ([`CellSums`]): a ray inside the cell is
 //! searched with those few terms (module docs of [`crate::cell_sums`]).
 //!
+//! **Active sets for balls.** A model whose weights are all positive keeps its tight balls
+//! (`crate::tight_balls`) rather than these cells; [`ball_sums`] gives each ball an active set
+//! too, freezing far terms into their first-order expansion about the ball's centre rather
+//! than into a range: the remainder is second order in the ball's size, so terms a ball's
+//! width away freeze where their ranges would be far too wide (`grid64`: 4,289 active terms
+//! over its 1,052 balls, against 67,328 for the whole sums).
+//!
 //! **Speed.** A term's range over a cell holds its range over every cell inside it, so a term
 //! whose range over a cell is already narrow (below [`FREEZE`] of the model's scale, shared out
 //! over the terms, and below [`RELATIVE`] of its own value, while all that a cell has frozen
@@ -42,7 +49,7 @@
 //! it keeps early depend on the order), the tree is built again in order.
 
 use crate::bounds::{Ball, Bounds};
-use crate::cell_sums::{CellSums, grown};
+use crate::cell_sums::{CellSums, Frozen, grown};
 use crate::engine::{
     InversePower, LeftOut, Span, TermSum, finite_mag, inverse_power_sum, sum_interval,
 };
@@ -143,6 +150,126 @@ pub(crate) fn cell_bounds(model: &GseModel) -> Option<Bounds> {
     }
     None
 }
+
+/// Active sets for the balls of a model whose weights are all positive (`tight_balls`), ball i
+/// as the cube around it (grown, as the octree's cells): each term far enough from the ball is
+/// frozen into its first-order expansion about the ball's centre c, and the others stay
+/// active. `None` for a model of fewer than [`BALL_SUMS_FROM`] points, whose enclosures are
+/// cheap already.
+///
+/// **The bound.** For a frozen term f_j (its point outside the cube), Taylor's theorem along
+/// the segment from c to x (inside the cube, so at arguments ≥ the cube's least) gives
+/// f_j(x) = f_j(c) + ∇f_j(c)·(x − c) + R_j with |R_j| ≤ ½M_j|x − c|² and |∇f_j(x) − ∇f_j(c)|
+/// ≤ M_j|x − c|, M_j bounding the Hessian's norm over the cube, for ĝ_j within e_j of ∇f_j(c)
+/// (`TermSum::first_order`). With ρ ≥ |x − c| over the cube, S = Σ f_j and ĝ = Σ ĝ_j:
+/// S(x) − ĝ·(x − c) lies in Σ f_j(c) ± (½Mρ² + eρ) and |∇S(x) − ĝ| ≤ Mρ + e, for M = Σ M_j
+/// and e = Σ e_j plus the rounding of ĝ's sum (within (n − 1)u·Σ|ĝ_j|₁ in each component,
+/// taken as 2nu·Σ|ĝ_j|₁). The values f_j(c) are the engine's rigorous ones
+/// (`TermSum::cell_terms` over the point c), M and e are summed rounding up (×(1 + 2nu)), and
+/// ρ is the farthest corner's distance, rounded up by 10⁻¹² relative. That is the ball's
+/// [`LeftOut`]: its remainder is second order in the ball's size, where a term's range over
+/// the ball, which the octree's cells freeze, is first order.
+///
+/// **Which terms.** Those whose share of the bound, ½M_jρ² + e_jρ plus their value's width,
+/// is least, while the shares add up to at most [`BALL_SHARE`] of the field's magnitude at c
+/// (|Σ_j f_j(c)| over the finite values). Where more than half the terms stay active, the
+/// ball is searched with the whole sum: its active set would cost more than it saves.
+pub(crate) fn ball_sums(g: &PowerSum, balls: &[Ball]) -> Option<CellSums> {
+    let n = g.len();
+    if n < BALL_SUMS_FROM {
+        return None;
+    }
+    let all: Vec<u32> = (0..n as u32).collect();
+    let up = 1.0 + 2.0 * n as f64 * f64::EPSILON;
+    let (mut values, mut slopes) = (Vec::new(), Vec::new());
+    let mut sums = CellSums::default();
+    let (mut active, mut order) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut models = Vec::with_capacity(n);
+    for (i, b) in balls.iter().enumerate() {
+        let c = b.centre;
+        let (lo, hi) = (c - DVec3::splat(b.radius), c + DVec3::splat(b.radius));
+        let (glo, ghi) = grown(lo, hi);
+        let rho = (ghi - c).abs().max((c - glo).abs()).length() * (1.0 + 1e-12);
+        g.cell_terms(&all, c, c, &mut values, &mut slopes);
+        models.clear();
+        models.extend((0..n).map(|j| g.first_order(j, c, glo, ghi)));
+        let cost = |j: usize| {
+            models[j].map(|(_, m, e)| {
+                let (a, b) = values[j];
+                0.5 * m * rho * rho + e * rho + (b - a)
+            })
+        };
+        let magnitude: f64 = values
+            .iter()
+            .filter(|(a, b)| a.is_finite() && b.is_finite())
+            .map(|(a, b)| 0.5 * (a + b))
+            .sum::<f64>()
+            .abs();
+        order.clear();
+        order.extend((0..n).filter(|&j| cost(j).is_some_and(f64::is_finite)));
+        order.sort_by(|&x, &y| cost(x).unwrap().total_cmp(&cost(y).unwrap()));
+        let mut room = BALL_SHARE * magnitude;
+        let mut frozen = vec![false; n];
+        for &j in &order {
+            let cj = cost(j).unwrap();
+            if cj > room {
+                break;
+            }
+            room -= cj;
+            frozen[j] = true;
+        }
+        let (mut v, mut v_mag, mut v_n) = ((0.0, 0.0), 0.0, 0);
+        let (mut slope, mut slope_mag, mut m, mut e) = (DVec3::ZERO, 0.0, 0.0, 0.0);
+        active.clear();
+        for j in 0..n {
+            match models[j].filter(|_| frozen[j]) {
+                Some((gj, mj, ej)) => {
+                    let (a, b) = values[j];
+                    v = (v.0 + a, v.1 + b);
+                    v_mag += finite_mag(a, b);
+                    v_n += 1;
+                    slope += gj;
+                    slope_mag += gj.abs().element_sum();
+                    m += mj;
+                    e += ej;
+                }
+                None => active.push(j as u32),
+            }
+        }
+        if active.len() * 2 > n {
+            sums.keep_whole(lo, hi);
+            continue;
+        }
+        let frozen = if v_n == 0 {
+            Frozen::constant(LeftOut::constant(0.0, 0.0, 0.0))
+        } else {
+            let value = sum_interval(v.0, v.1, v_mag, v_n as f64);
+            let (m, e) = (
+                m * up,
+                e * up + 2.0 * up * n as f64 * f64::EPSILON * slope_mag,
+            );
+            let at_centre = LeftOut {
+                lo: value.lo(),
+                hi: value.hi(),
+                gradient: 0.0,
+                centre: c,
+                slope,
+            };
+            Frozen::first_order(at_centre, m, e, rho)
+        };
+        sums.keep(lo, hi, &active, frozen, i as u64);
+    }
+    (!sums.all_whole()).then_some(sums)
+}
+
+/// Models of fewer points search their balls with the whole sum.
+const BALL_SUMS_FROM: usize = 16;
+
+/// How much a ball's frozen terms may leave open, against its value's magnitude (see
+/// [`ball_sums`]). Measured on `grid64` with k = 2, 3 and 5 (CPU s at 512² with shadows,
+/// one thread, shares 0.01 / 0.2 / 0.5 / 1.0): 0.21 / 0.22 / 0.22 / 0.22, 1.47 / 0.87 /
+/// 0.86 / 1.12 and 4.86 / 4.17 / 3.92 / 3.77 (the whole sums: 0.38, 1.49, 4.9–5.1).
+const BALL_SHARE: f64 = 0.5;
 
 /// The widest a term's range over a cell may be to freeze there: [`FREEZE`] of the model's
 /// scale Σ|φ_i|·h(s*), shared out over its terms.
@@ -303,12 +430,9 @@ impl<'a> Octree<'a> {
         let size = hi - lo;
         if size.max_element() <= self.leaf || work >= self.most_work {
             self.keep(lo, hi);
-            let left_out = LeftOut {
-                lo: frozen.lo(),
-                hi: frozen.hi(),
-                gradient: slope,
-            };
-            self.sums.keep(lo, hi, active, left_out, parent);
+            let left_out = LeftOut::constant(frozen.lo(), frozen.hi(), slope);
+            self.sums
+                .keep(lo, hi, active, Frozen::constant(left_out), parent);
             self.ranges = (ranges, slopes);
             return;
         }

@@ -9,6 +9,12 @@
 //! and the bounds are summed rounding up. A cell's [`LeftOut`] is both: a restricted sum with it
 //! encloses the whole sum's value and slope wherever the ray is inside the cell.
 //!
+//! **Balls' active sets.** The balls of a model with positive weights only get cells too, one
+//! cube around each ball (`cell_bounds::ball_sums`); there the frozen terms are their
+//! first-order expansion about the ball's centre, whose bound ([`Frozen`]) depends on how far
+//! from the centre the points searched are. A ray search takes it at the farthest end of the
+//! segments it searches ([`Frozen::along`]), inside both the ball and the cube.
+//!
 //! **Where that holds.** The octree evaluates every term over its cells grown by `GROWTH` (10⁻⁹) of
 //! their width on each side (the same rounded box here and there; rounding is monotone, so a
 //! cell's grown box lies in each of its ancestors'). [`CellSums::chord`] gives the part of a ray
@@ -43,6 +49,9 @@ pub struct CellSums {
     terms: Vec<u32>,
 }
 
+/// The group of a cell searched with the whole sum.
+const NO_GROUP: u32 = u32::MAX;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Cell {
     lo: DVec3,
@@ -55,9 +64,106 @@ struct Cell {
 struct Group {
     start: u32,
     end: u32,
-    left_out: LeftOut,
+    frozen: Frozen,
     /// Which octree visit made it: siblings kept one after another share it.
     parent: u64,
+}
+
+/// What a group's frozen terms add, before the segments it is searched on are known: a
+/// constant bound (the octree's cells), or a first-order expansion about a centre c
+/// (`cell_bounds::ball_sums`) whose remainder depends on how far from c the points searched
+/// are. With its value at c in [`lo`, `hi`] ± nothing else, ĝ within e of the gradient at
+/// c and the Hessian's norm at most M over the cell: wherever |x − c| ≤ ρ, the terms add
+/// S(x) − ĝ·(x − c) within [lo, hi] ± (½Mρ² + eρ), their gradient within Mρ + e of ĝ
+/// (module docs of `cell_bounds::ball_sums`). Every point of the cell is within its reach
+/// of c, so that is the bound for the whole cell; a run of segments all nearer to c takes
+/// a smaller ρ ([`Frozen::along`]).
+///
+/// [`lo`]: LeftOut::lo
+/// [`hi`]: LeftOut::hi
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frozen {
+    /// The bound at ρ = 0: the values at c (or the constant bound), ĝ and c.
+    at_centre: LeftOut,
+    /// M, the Hessian's norm bound (0 for a constant bound).
+    curvature: f64,
+    /// e, the bound on ĝ's distance from the gradient at c.
+    slope_err: f64,
+    /// How far from c the cell reaches (rounded up).
+    reach: f64,
+}
+
+impl Frozen {
+    /// A constant bound, the same wherever the cell is searched.
+    pub fn constant(left_out: LeftOut) -> Frozen {
+        Frozen {
+            at_centre: left_out,
+            curvature: 0.0,
+            slope_err: 0.0,
+            reach: 0.0,
+        }
+    }
+
+    /// The first-order bound of the type's docs: values at c within [`LeftOut::lo`],
+    /// [`LeftOut::hi`] of `at_centre` with its ĝ and c, Hessian norm at most `curvature`, ĝ
+    /// within `slope_err` of the gradient at c, the cell within `reach` of c.
+    pub fn first_order(at_centre: LeftOut, curvature: f64, slope_err: f64, reach: f64) -> Frozen {
+        Frozen {
+            at_centre,
+            curvature,
+            slope_err,
+            reach,
+        }
+    }
+
+    /// Whether the bound depends on ρ.
+    pub fn is_first_order(&self) -> bool {
+        self.curvature != 0.0 || self.slope_err != 0.0
+    }
+
+    /// The bound wherever the points searched are within `rho` of c (and inside the cell's
+    /// grown box, so within its reach: the smaller of the two is taken). The remainder is
+    /// rounded up by 10⁻¹² relative, far more than its few roundings.
+    pub fn within(&self, rho: f64) -> LeftOut {
+        if !self.is_first_order() {
+            return self.at_centre;
+        }
+        let rho = if rho.is_nan() {
+            self.reach
+        } else {
+            rho.min(self.reach)
+        };
+        let (m, e) = (self.curvature, self.slope_err);
+        let rest = (0.5 * m * rho * rho + e * rho) * (1.0 + 1e-12);
+        LeftOut {
+            lo: self.at_centre.lo - rest,
+            hi: self.at_centre.hi + rest,
+            gradient: (self.at_centre.gradient + m * rho + e) * (1.0 + 1e-12),
+            ..self.at_centre
+        }
+    }
+
+    /// The bound on the points of `ray` at every t of `segments` (inside the cell's grown
+    /// box): [`Frozen::within`] the farthest of them from c — the farthest of the segments'
+    /// ends, as a distance from a point is convex along a line. Each end's rounded point x̃ is
+    /// within 1.01u(|o|₁ + |t|·|v|₁ + |x̃|₁) of the exact one, and its distance from c within
+    /// a few u more: 2ε of those magnitudes and 10⁻¹² relative hold both.
+    pub fn along(&self, ray: &Ray, segments: &[Interval]) -> LeftOut {
+        if !self.is_first_order() {
+            return self.at_centre;
+        }
+        let centre = self.at_centre.centre;
+        let o = ray.origin.abs().element_sum();
+        let mut far: f64 = 0.0;
+        for s in segments {
+            for t in [s.lo(), s.hi()] {
+                let x = ray.at(t);
+                let mag = o + (t * ray.dir).abs().element_sum() + x.abs().element_sum();
+                far = far.max((x - centre).length() + 2.0 * f64::EPSILON * mag);
+            }
+        }
+        self.within(far * (1.0 + 1e-12) + f64::MIN_POSITIVE)
+    }
 }
 
 /// A ray's chord through a kept cell's cube.
@@ -78,7 +184,7 @@ impl CellSums {
         lo: DVec3,
         hi: DVec3,
         active: &[u32],
-        left_out: LeftOut,
+        frozen: Frozen,
         parent: u64,
     ) {
         let group = match self.groups.last() {
@@ -89,7 +195,7 @@ impl CellSums {
                 self.groups.push(Group {
                     start,
                     end: self.terms.len() as u32,
-                    left_out,
+                    frozen,
                     parent,
                 });
                 self.groups.len() - 1
@@ -102,11 +208,30 @@ impl CellSums {
         });
     }
 
+    /// Keeps the cell [lo, hi] to be searched with the whole sum: where an active set would
+    /// hold most terms, its search would cost more than it saves.
+    pub(crate) fn keep_whole(&mut self, lo: DVec3, hi: DVec3) {
+        self.cells.push(Cell {
+            lo,
+            hi,
+            group: NO_GROUP,
+        });
+    }
+
+    /// Whether every cell is searched with the whole sum.
+    pub(crate) fn all_whole(&self) -> bool {
+        self.cells.iter().all(|c| c.group == NO_GROUP)
+    }
+
     /// Appends `other`'s cells after these, each with its own group.
     pub(crate) fn append(&mut self, other: CellSums) {
         let (groups, terms) = (self.groups.len() as u32, self.terms.len() as u32);
         self.cells.extend(other.cells.into_iter().map(|c| Cell {
-            group: c.group + groups,
+            group: if c.group == NO_GROUP {
+                NO_GROUP
+            } else {
+                c.group + groups
+            },
             ..c
         }));
         self.groups.extend(other.groups.into_iter().map(|g| Group {
@@ -138,9 +263,9 @@ impl CellSums {
     }
 
     /// The active terms of group `g` (ascending) and what the others add.
-    pub fn group(&self, g: u32) -> (&[u32], LeftOut) {
+    pub fn group(&self, g: u32) -> (&[u32], Frozen) {
         let g = &self.groups[g as usize];
-        (&self.terms[g.start as usize..g.end as usize], g.left_out)
+        (&self.terms[g.start as usize..g.end as usize], g.frozen)
     }
 
     /// The bytes the active sets take, with the cells.
@@ -184,7 +309,7 @@ impl CellSums {
         let inside = enter >= inner_enter && exit <= inner_exit;
         Some(CellChord {
             chord: Interval::new(enter, exit).ok()?,
-            group: inside.then_some(cell.group),
+            group: (inside && cell.group != NO_GROUP).then_some(cell.group),
         })
     }
 }
@@ -229,11 +354,7 @@ mod tests {
         ) * offset;
         let hi = lo + DVec3::new(rng.range(0.5, 1.0), rng.range(0.5, 1.0), 1.0) * size;
         let mut sums = CellSums::default();
-        let none = LeftOut {
-            lo: 0.0,
-            hi: 0.0,
-            gradient: 0.0,
-        };
+        let none = Frozen::constant(LeftOut::constant(0.0, 0.0, 0.0));
         sums.keep(lo, hi, &[], none, 1);
         sums
     }

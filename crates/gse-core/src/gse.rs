@@ -200,7 +200,13 @@ impl Field for GseModel {
         let pts = self.points();
         if self.weights_never_flip() {
             if let Some(g) = crate::engine::inverse_power_sum(self) {
-                return Some(Bounds::new(crate::tight_balls::tight_balls(&g)));
+                let balls = crate::tight_balls::tight_balls(&g);
+                let sums = crate::cell_bounds::ball_sums(&g, &balls);
+                let bounds = Bounds::new(balls);
+                return Some(match sums {
+                    Some(s) => bounds.with_cell_sums(s),
+                    None => bounds,
+                });
             }
             let balls = pts
                 .iter()

@@ -515,51 +515,87 @@ fn cell_model() -> Kind {
     }
 }
 
-/// A cell's active set (`CellSums::group`) with its left-out bound, over the chord of every
-/// ray through the cell's cube that is certified inside the cell's grown box, holds the whole
-/// field's reference — segment, slope, point and end values — on the chord and on short pieces
-/// of it. Fails if the restriction drops its left-out bound (the frozen terms' range) or that
+/// A model bounded by the balls of `tight_balls`, whose rays are searched ball by ball with
+/// each ball's active set and its frozen terms' first-order expansion
+/// (`cell_bounds::ball_sums`): 64 points of weights in [0.5, 1] near a 4 × 4 × 4 grid in
+/// [−1, 1]³, as `grid64` with its points moved by up to 0.05, k = 3.
+fn ball_model() -> Kind {
+    let mut rng = SplitMix64::new(64);
+    let mut points = Vec::new();
+    for i in 0..64 {
+        let at = |j: usize| -1.0 + 2.0 * j as f64 / 3.0;
+        let grid = DVec3::new(at(i % 4), at(i / 4 % 4), at(i / 16));
+        points
+            .push(GravityPoint::new(grid + uniform(&mut rng, 0.05), rng.range(0.5, 1.0)).unwrap());
+    }
+    let shape = ShapeFn::new(ShapeFamily::InversePower, 3.0).unwrap();
+    Kind {
+        name: "gse balls",
+        field: AnyField::Gse(GseModel::new(points, 0.35, shape, BumpFn::None).unwrap()),
+    }
+}
+
+/// Rays from `distance` away aimed within 0.15 of the model's points, so that most pass
+/// through their balls.
+fn rays_at_points(rng: &mut SplitMix64, kind: &Kind, count: usize, distance: f64) -> Vec<Ray> {
+    let centres = kind.field.centres();
+    (0..count)
+        .map(|i| {
+            let dir = uniform(rng, 1.0).normalize_or(DVec3::X);
+            let aim = centres[i % centres.len()] + uniform(rng, 0.15);
+            Ray::new(aim - dir * distance, dir)
+        })
+        .collect()
+}
+
+/// An active set (`CellSums::group`) with its left-out bound for the chord searched
+/// ([`gse_core::cell_sums::Frozen::along`]), over the chord of every ray through the cell
+/// (or ball) that is certified inside the cell's grown box, holds the whole field's
+/// reference — segment, slope, point and end values — on the chord and on short pieces of it
+/// (each with its own, smaller bound where it is first order). Fails if the restriction drops
+/// its left-out bound (the frozen terms' range, or their first-order remainder) or that
 /// bound's slope.
-#[test]
-fn a_cells_active_set_gives_the_whole_field_inside_the_cell() {
-    let kind = cell_model();
+fn check_active_sets(kind: &Kind, rays: &[(Ray, f64)], min_checked: usize) {
     let root = RootFn::of(&kind.field);
     let bounds = kind.field.bounds().expect("bounded");
-    let sums = bounds.cell_sums().expect("bounded by cells");
+    let sums = bounds.cell_sums().expect("with active sets");
     let mut tally = Tally::default();
     let (mut chords, mut certified, mut kept, mut total) = (0usize, 0usize, 0usize, 0usize);
-    let mut rng = SplitMix64::new(9);
     let mut local = root.restricted(&[0]);
-    for distance in [4.0, 1e3] {
-        for ray in rays(&mut rng, 150, distance) {
-            let range = Interval::new(0.0, distance + 4.0).unwrap();
-            let mut cells = Vec::new();
-            bounds.for_each_chord(&ray, range, |i, _| {
-                cells.extend(sums.chord(i, &ray, range));
-            });
-            for cell in cells {
-                chords += 1;
-                let Some(group) = cell.group else { continue };
-                certified += 1;
-                let (active, left_out) = sums.group(group);
-                kept += active.len();
-                total += kind.field.len();
-                root.restrict_leaving_into(active, Some(left_out), &mut local);
-                let t = cell.chord;
-                check_segment(&kind, &root, &local, &ray, t, &mut tally);
-                let mid = t.lo() + 0.37 * t.width();
-                let piece = Interval::new(mid, (mid + 1e-3 * t.width()).min(t.hi())).unwrap();
-                check_segment(&kind, &root, &local, &ray, piece, &mut tally);
+    for (ray, distance) in rays {
+        let range = Interval::new(0.0, distance + 4.0).unwrap();
+        let mut cells = Vec::new();
+        bounds.for_each_chord(ray, range, |i, ball| {
+            cells.extend(sums.chord(i, ray, range).map(|c| (c, ball)));
+        });
+        for (cell, ball) in cells {
+            chords += 1;
+            let Some(group) = cell.group else { continue };
+            // As the renderer searches it: inside the ball and the cell's cube.
+            let t = cell.chord.intersection(ball);
+            if t.is_empty() {
+                continue;
             }
+            certified += 1;
+            let (active, frozen) = sums.group(group);
+            kept += active.len();
+            total += kind.field.len();
+            root.restrict_leaving_into(active, Some(frozen.along(ray, &[t])), &mut local);
+            check_segment(kind, &root, &local, ray, t, &mut tally);
+            let mid = t.lo() + 0.37 * t.width();
+            let piece = Interval::new(mid, (mid + 1e-3 * t.width()).min(t.hi())).unwrap();
+            root.restrict_leaving_into(active, Some(frozen.along(ray, &[piece])), &mut local);
+            check_segment(kind, &root, &local, ray, piece, &mut tally);
         }
     }
     let checked = tally.checked;
     println!(
-        "{checked} reference values checked on {certified} of {chords} chords; \
-         active terms {kept} of {total}"
+        "{}: {checked} reference values checked on {certified} of {chords} chords; \
+         active terms {kept} of {total}",
+        kind.name
     );
     assert!(
-        checked > 20_000,
+        checked > min_checked,
         "the reference decides most samples: {checked}"
     );
     assert!(
@@ -568,9 +604,37 @@ fn a_cells_active_set_gives_the_whole_field_inside_the_cell() {
     );
     assert!(
         kept * 5 < total,
-        "a cell's active set leaves most terms out: {kept} of {total}"
+        "an active set leaves most terms out: {kept} of {total}"
     );
     assert_none_failed(&tally.failures);
+}
+
+/// [`check_active_sets`] on the octree's cells (constant bounds).
+#[test]
+fn a_cells_active_set_gives_the_whole_field_inside_the_cell() {
+    let kind = cell_model();
+    let mut rng = SplitMix64::new(9);
+    let rays: Vec<(Ray, f64)> = [4.0, 1e3]
+        .into_iter()
+        .flat_map(|d| rays(&mut rng, 150, d).into_iter().map(move |r| (r, d)))
+        .collect();
+    check_active_sets(&kind, &rays, 20_000);
+}
+
+/// [`check_active_sets`] on the balls of a model of positive weights (first-order bounds).
+#[test]
+fn a_balls_active_set_gives_the_whole_field_inside_the_ball() {
+    let kind = ball_model();
+    let mut rng = SplitMix64::new(10);
+    let rays: Vec<(Ray, f64)> = [4.0, 1e3]
+        .into_iter()
+        .flat_map(|d| {
+            rays_at_points(&mut rng, &kind, 300, d)
+                .into_iter()
+                .map(move |r| (r, d))
+        })
+        .collect();
+    check_active_sets(&kind, &rays, 20_000);
 }
 
 #[test]

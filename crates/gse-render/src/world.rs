@@ -469,9 +469,14 @@ fn trace_cells(
     chords.clear();
     cells
         .bounds
-        .for_each_chord_among(cells.among, ray, range, |i, _| {
+        .for_each_chord_among(cells.among, ray, range, |i, ball| {
             if let Some(cell) = cells.sums.chord(i, ray, range) {
-                chords.push((cell.group.unwrap_or(WHOLE), cell.chord));
+                // Both hold every t at which the ray is in the ball, which lies in the cell's
+                // cube (tight balls) or holds it (the octree's cells).
+                let chord = cell.chord.intersection(ball);
+                if !chord.is_empty() {
+                    chords.push((cell.group.unwrap_or(WHOLE), chord));
+                }
             }
         });
     chords.sort_unstable_by(|a, b| a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0)));
@@ -479,7 +484,8 @@ fn trace_cells(
         if group == WHOLE {
             return solver.find_counting_terms(root, ray, segments, query, c);
         }
-        let (active, left_out) = cells.sums.group(group);
+        let (active, frozen) = cells.sums.group(group);
+        let left_out = frozen.along(ray, segments);
         let piece = restricted_in(&mut local[object], root, active, Some(left_out));
         solver.find_near(piece, root, ray, segments, query, ends, c)
     };

@@ -218,6 +218,12 @@ impl RootFn {
         self.local.as_ref().and_then(|l| l.left_out)
     }
 
+    /// What this root function's enclosures add for the terms it leaves out, for a
+    /// restriction ([`RootFn::restricted_leaving`]); `None` for the whole sum.
+    pub fn leaves_out(&self) -> Option<LeftOut> {
+        on_term_sum!(&self.kind, s => s.left_out(), _ => None)
+    }
+
     /// For a root function with [`RootFn::local_chords`], the hierarchy of the atoms some ray
     /// of `cone` may pass through, front to back, about `most` of them
     /// ([`BallTree::gather_in_cone`]); `None` for any other.
@@ -556,11 +562,7 @@ fn blinn_balls(m: &BlinnBlobs) -> Option<Local> {
     }
     Some(Local {
         tree: BallTree::new(&balls),
-        left_out: Some(LeftOut {
-            lo: -value.hi(),
-            hi: 0.0,
-            gradient: gradient.hi(),
-        }),
+        left_out: Some(LeftOut::constant(-value.hi(), 0.0, gradient.hi())),
     })
 }
 

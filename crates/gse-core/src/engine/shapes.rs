@@ -135,6 +135,43 @@ impl InversePower {
         }
     }
 
+    /// A bound on h's curvature over [`s_lo`, `s_hi`] (0 < s_lo ≤ s_hi < ∞): the most of
+    /// |h''(s)| and |h'(s)|/s there, the norm of the Hessian of h(|x − p|) (radial and
+    /// tangential; a term's first-order remainder, `cell_bounds::ball_sums`).
+    ///
+    /// Both are f(s) = α s^(−k−1) + β s^(−k−2): h'' = k s^(−k−2)((k − 1)s − (k + 1)) with
+    /// α = k(k − 1), β = −k(k + 1); h'/s = s^(−k−2)((1 − k)s + k) with α = 1 − k, β = k. f' =
+    /// −s^(−k−3)((k + 1)α s + (k + 2)β) vanishes only at s_c = −(k + 2)β / ((k + 1)α), so |f|
+    /// is greatest over the range at an end or at s_c where it lies inside. Each |f(s)| is
+    /// computed as |fl(α p₁) + fl(β p₂)| with p₁ = s^(−k−1), p₂ = s^(−k−2) each within
+    /// (n + 2 log₂ n + 1)u (n ≤ 66; libm's pow within [`LIBM_ULPS`] ulps), a few roundings more: its
+    /// error is below 100u·(|α|p₁ + |β|p₂), and 10⁻¹² of that is added. At the rounded s̃_c
+    /// instead of s_c, f differs by at most ½ max|f''|·(u s_c)², far inside the same slack.
+    pub(crate) fn curvature_bound(&self, s_lo: f64, s_hi: f64) -> f64 {
+        let k = self.k;
+        let most = |alpha: f64, beta: f64| {
+            let at = |s: f64| {
+                let (p1, p2) = (self.pow_neg(s, 1), self.pow_neg(s, 2));
+                (alpha * p1 + beta * p2).abs() + 1e-12 * (alpha.abs() * p1 + beta.abs() * p2)
+            };
+            let mut m = at(s_lo).max(at(s_hi));
+            let critical = -(k + 2.0) * beta / ((k + 1.0) * alpha);
+            if critical > s_lo && critical < s_hi {
+                m = m.max(at(critical));
+            }
+            m
+        };
+        most(k * (k - 1.0), -k * (k + 1.0)).max(most(1.0 - k, k))
+    }
+
+    /// A bound on |h'(s)| for every s ≥ `s_lo` > 0, which also bounds the magnitudes h' is
+    /// computed from: (|1 − k| s + k) s^(−k−1) = |1 − k| s^(−k) + k s^(−k−1), which decreases
+    /// in s; widened as [`InversePower::curvature_bound`].
+    pub(crate) fn slope_bound(&self, s_lo: f64) -> f64 {
+        let k = self.k;
+        ((1.0 - k).abs() * self.pow_neg(s_lo, 0) + k * self.pow_neg(s_lo, 1)) * (1.0 + 1e-12)
+    }
+
     /// h(s).
     #[inline(always)]
     pub(crate) fn h(&self, s: f64) -> f64 {
@@ -715,6 +752,62 @@ mod tests {
             [c + d, c - d]
         }));
         out
+    }
+
+    /// `curvature_bound` over [s_lo, s_hi] holds |h''| and |h'|/s, each in directed-rounding
+    /// interval arithmetic from h'' = k(k − 1)s^(−k−1) − k(k + 1)s^(−k−2) and h'/s =
+    /// (1 − k)s^(−k−1) + k s^(−k−2), at 400 points of the range and at each critical point
+    /// inside it (where h'' and h'/s peak), for k from 0.5 to 40 and ranges that do and do not
+    /// hold one; and `slope_bound` holds |h'| there. Without the check of the critical point,
+    /// ranges across it fail (the ends are lower than the interior peak); without the 10⁻¹²
+    /// slack, the ends and critical points themselves fail (there the rounded value lies below
+    /// the interval reference's upper end).
+    #[test]
+    fn the_curvature_bound_holds_interval_second_derivatives() {
+        let mut rng = crate::rng::SplitMix64::new(12);
+        let ks = [0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 7.5, 40.0];
+        let mut across = 0;
+        for case in 0..4000 {
+            let k = ks[case % ks.len()];
+            let shape = InversePower::new(k);
+            let crit = |alpha: f64, beta: f64| -(k + 2.0) * beta / ((k + 1.0) * alpha);
+            let peaks = [crit(k * (k - 1.0), -k * (k + 1.0)), crit(1.0 - k, k)];
+            // Half the ranges around a peak, the others anywhere.
+            let (s_lo, s_hi) = match peaks[case % 2] {
+                p if case % 4 < 2 && p > 0.0 && p.is_finite() => {
+                    let w = 10f64.powf(rng.range(-6.0, -0.5));
+                    (p * (1.0 - w * rng.range(0.1, 1.0)), p * (1.0 + w))
+                }
+                _ => {
+                    let lo = 10f64.powf(rng.range(-1.5, 1.5));
+                    (lo, lo * (1.0 + 10f64.powf(rng.range(-8.0, 1.0))))
+                }
+            };
+            let (c, d) = (shape.curvature_bound(s_lo, s_hi), shape.slope_bound(s_lo));
+            let ki = Interval::point(k);
+            let mut at: Vec<f64> = (0..=400)
+                .map(|i| s_lo + (s_hi - s_lo) * f64::from(i) / 400.0)
+                .collect();
+            for s in peaks {
+                if s > s_lo && s < s_hi {
+                    at.push(s);
+                    across += 1;
+                }
+            }
+            for s in at {
+                let si = Interval::point(s);
+                let (p1, p2) = (si.powf(-k - 1.0), si.powf(-k - 2.0));
+                let ddh = ki * (ki - Interval::ONE) * p1 - ki * (ki + Interval::ONE) * p2;
+                let dh_s = (Interval::ONE - ki) * p1 + ki * p2;
+                let dh = dh_s * si;
+                assert!(
+                    ddh.abs().hi() <= c && dh_s.abs().hi() <= c,
+                    "k = {k}, [{s_lo}, {s_hi}] at {s}: h'' {ddh}, h'/s {dh_s} > {c}"
+                );
+                assert!(dh.abs().hi() <= d, "k = {k}, s = {s}: h' {dh} > {d}");
+            }
+        }
+        assert!(across > 500, "ranges across a critical point: {across}");
     }
 
     #[test]

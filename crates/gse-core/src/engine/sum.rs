@@ -131,22 +131,88 @@ pub struct Term<P> {
     pub param: P,
 }
 
-/// What the terms a restricted sum leaves out may add where it is searched: a function with
-/// values in [`lo`, `hi`] and a gradient at most `gradient` long (so at most `gradient` · |v| in
-/// slope along a ray of direction v). A Blinn ray search keeps the atoms whose cut-off balls
-/// the ray passes; each atom left out is beyond its cut-off there, where its term is bounded
-/// ([`crate::BlinnAtom::cut_off`]), and together they add this.
+/// What the terms a restricted sum leaves out may add where it is searched: a function S with
+/// S(x) − ĝ·(x − c) in [`lo`, `hi`] and |∇S(x) − ĝ| at most `gradient` (so the slope along a
+/// ray of direction v within ĝ·v ± `gradient` · |v|), for the affine part's centre c and
+/// slope ĝ. A Blinn ray search keeps the atoms whose cut-off balls the ray passes; each atom
+/// left out is beyond its cut-off there, where its term is bounded
+/// ([`crate::BlinnAtom::cut_off`]), and together they add a constant bound (ĝ = 0). The
+/// cells of a GSE model freeze far terms into a constant bound too; its balls freeze them into
+/// their first-order expansion about the ball's centre (`cell_bounds::ball_sums`), whose
+/// remainder is second order in the ball's size.
+///
+/// **The affine part's rounding.** At a rounded ray point x̃ whose error |x̃ − x|₁ is within
+/// 1.01u·m (the magnitudes m of the enclosure's rounded ray points), fl(Σ_k ĝ_k fl(x̃_k − c_k)) is within
+/// |ĝ|_∞·1.01u·m (the point's error) + (1.01u + γ₃)·Σ_k |ĝ_k (x̃_k − c_k)| (the differences
+/// and the dot product) of ĝ·(x − c): widened by twice both and the least subnormal. Along a
+/// segment [a, b] the part is linear in t, so its range is the hull of its ends'. The slope
+/// fl(ĝ·v) is within γ₃·Σ|ĝ_k v_k|: widened by 4u·Σ|ĝ_k v_k| and the least subnormal.
 ///
 /// [`lo`]: LeftOut::lo
 /// [`hi`]: LeftOut::hi
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LeftOut {
-    /// The least they may add.
+    /// The least they may add, beyond the affine part.
     pub lo: f64,
-    /// The most they may add.
+    /// The most they may add, beyond the affine part.
     pub hi: f64,
-    /// The longest their gradient may be.
+    /// The longest their gradient may be, beyond the affine part's slope.
     pub gradient: f64,
+    /// The affine part's centre c.
+    pub centre: DVec3,
+    /// The affine part's slope ĝ (0: a constant bound).
+    pub slope: DVec3,
+}
+
+impl LeftOut {
+    /// A constant bound: values in [`lo`, `hi`], the gradient at most `gradient` long.
+    ///
+    /// [`lo`]: LeftOut::lo
+    /// [`hi`]: LeftOut::hi
+    pub fn constant(lo: f64, hi: f64, gradient: f64) -> LeftOut {
+        LeftOut {
+            lo,
+            hi,
+            gradient,
+            centre: DVec3::ZERO,
+            slope: DVec3::ZERO,
+        }
+    }
+
+    /// Whether there is an affine part.
+    #[inline(always)]
+    fn is_affine(&self) -> bool {
+        self.slope != DVec3::ZERO
+    }
+
+    /// The affine part ĝ·(x − c) at the exact point whose rounding is `x` with error within
+    /// 1.01u·`mag` (see the type's docs).
+    #[inline(always)]
+    fn affine_at(&self, x: DVec3, mag: f64) -> Span {
+        let q = x - self.centre;
+        let value = self.slope.x * q.x + self.slope.y * q.y + self.slope.z * q.z;
+        let e = 2.0 * (1.01 * U) * self.slope.abs().max_element() * mag
+            + 8.1 * U * (self.slope * q).abs().element_sum()
+            + ETA;
+        (value - e, value + e)
+    }
+
+    /// The affine part's slope along a ray of direction `dir` (see the type's docs).
+    #[inline(always)]
+    fn affine_slope(&self, dir: DVec3) -> Span {
+        let value = self.slope.dot(dir);
+        let e = 4.0 * U * (self.slope * dir).abs().element_sum() + ETA;
+        (value - e, value + e)
+    }
+}
+
+/// Where a restricted sum's enclosure is taken, for its left-out terms' affine part: at
+/// rounded ray points (a segment's two ends, or one point) with their magnitudes, or over a
+/// region the affine part is not evaluated on (a box or a slab), where it bounds nothing.
+#[derive(Clone, Copy)]
+enum Where<'a> {
+    Points(&'a [(DVec3, f64)]),
+    Region,
 }
 
 /// `offset + Σ_i w_i h(s_i)`: see the module docs.
@@ -365,19 +431,41 @@ impl<S: TermShape> TermSum<S> {
         self.left_out = left_out;
     }
 
-    /// How many terms an enclosure's rounding bound counts: the n terms, the offset (or the
-    /// complement), and the left-out terms' range if any.
-    fn counted(&self) -> usize {
-        self.len() + 1 + usize::from(self.left_out.is_some())
+    /// What this sum adds for the terms it leaves out (see [`TermSum::set_left_out`]).
+    pub fn left_out(&self) -> Option<LeftOut> {
+        self.left_out
     }
 
-    /// Adds the left-out terms' range to a value `f` and, along a ray of direction `dir`, their
-    /// slope's to `df`.
+    /// How many terms an enclosure's rounding bound counts: the n terms, the offset (or the
+    /// complement), and the left-out terms' range and affine part if any.
+    fn counted(&self) -> usize {
+        let left_out = self.left_out.map_or(0, |l| 1 + usize::from(l.is_affine()));
+        self.len() + 1 + left_out
+    }
+
+    /// Adds the left-out terms' range at `at` to a value `f` and, along a ray of direction
+    /// `dir`, their slope's to `df` (see [`LeftOut`]). Over a region their affine part is
+    /// not evaluated on, the whole line.
     #[inline(always)]
-    fn add_left_out(&self, f: &mut Acc, df: Option<(&mut Acc, DVec3)>) {
+    fn add_left_out(&self, f: &mut Acc, df: Option<(&mut Acc, DVec3)>, at: Where) {
         let Some(l) = self.left_out else { return };
+        if l.is_affine() {
+            let Where::Points(points) = at else {
+                f.add((f64::NEG_INFINITY, f64::INFINITY));
+                return;
+            };
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for &(x, mag) in points {
+                let (a, b) = l.affine_at(x, mag);
+                (lo, hi) = (lo.min(a), hi.max(b));
+            }
+            f.add((lo, hi));
+        }
         f.add((l.lo, l.hi));
         if let Some((df, dir)) = df {
+            if l.is_affine() {
+                df.add(l.affine_slope(dir));
+            }
             // |v| within a few ulps; the product rounded up by far more than its rounding.
             let s = l.gradient * dir.length() * (1.0 + 1e-12);
             df.add((-s, s));
@@ -805,16 +893,23 @@ impl<S: TermShape> TermSum<S> {
         let mut args = ARGS.take();
         let seg = Segment::new(ray, t);
         self.segment_args(&seg, &mut args);
-        let natural = self.natural(&args, ray.dir);
+        let ends = match self.left_out {
+            Some(l) if l.is_affine() => {
+                let p = RayPoints::new(ray, [t.lo(), t.hi()]);
+                [(p.x[0], p.mag[0]), (p.x[1], p.mag[1])]
+            }
+            _ => [(DVec3::ZERO, 0.0); 2],
+        };
+        let natural = self.natural(&args, ray.dir, Where::Points(&ends));
         ARGS.set(args);
         tighten(self, ray, t, natural)
     }
 
     /// The natural enclosure from every term's argument range.
     #[inline(always)]
-    fn natural(&self, args: &[ArgLanes], dir: DVec3) -> Enclosure {
+    fn natural(&self, args: &[ArgLanes], dir: DVec3, at: Where) -> Enclosure {
         if !S::COMPLEMENT {
-            return self.natural_lanes(args, dir);
+            return self.natural_lanes(args, dir, at);
         }
         thread_local! {
             static RANGES: Cell<Vec<LaneRanges>> = const { Cell::new(Vec::new()) };
@@ -847,7 +942,7 @@ impl<S: TermShape> TermSum<S> {
             f.add(c);
             df.add(product_range(dc, r.slope));
         }
-        self.add_left_out(&mut f, Some((&mut df, dir)));
+        self.add_left_out(&mut f, Some((&mut df, dir)), at);
         self.enclosure(f, df)
     }
 
@@ -865,7 +960,7 @@ impl<S: TermShape> TermSum<S> {
     /// [`TermSum::natural`] without a complement, [`LANES`] terms at a time into as many
     /// running sums (their order is free: the rounding bound holds for any order).
     #[inline(always)]
-    fn natural_lanes(&self, args: &[ArgLanes], dir: DVec3) -> Enclosure {
+    fn natural_lanes(&self, args: &[ArgLanes], dir: DVec3, at: Where) -> Enclosure {
         // Running sums per lane, one array per field (so that each is one vector).
         let (mut f, mut df) = (LaneAcc::default(), LaneAcc::default());
         for (c, chunk) in args.iter().enumerate() {
@@ -874,7 +969,7 @@ impl<S: TermShape> TermSum<S> {
         }
         let (mut f, mut df) = (f.total(), df.total());
         f.add((self.offset, self.offset));
-        self.add_left_out(&mut f, Some((&mut df, dir)));
+        self.add_left_out(&mut f, Some((&mut df, dir)), at);
         self.enclosure(f, df)
     }
 
@@ -965,7 +1060,11 @@ impl<S: TermShape> TermSum<S> {
     /// The value's enclosures from each term's argument bounds `arg(i)` at N places; each
     /// place takes its own largest term as the complement.
     #[inline(always)]
-    fn values_from<const N: usize>(&self, arg: impl Fn(usize) -> [Span; N]) -> [Interval; N] {
+    fn values_from<const N: usize>(
+        &self,
+        arg: impl Fn(usize) -> [Span; N],
+        points: Option<&RayPoints<N>>,
+    ) -> [Interval; N] {
         let mut f = [Acc::default(); N];
         let mut held: [Option<(usize, Span, Span)>; N] = [None; N];
         for i in 0..self.len() {
@@ -990,8 +1089,12 @@ impl<S: TermShape> TermSum<S> {
                 None => f[j].add((self.offset, self.offset)),
             }
         }
+        let mut j = 0;
         f.map(|mut f| {
-            self.add_left_out(&mut f, None);
+            let at = points.map(|p| [(p.x[j], p.mag[j])]);
+            j += 1;
+            let at = at.as_ref().map_or(Where::Region, |a| Where::Points(a));
+            self.add_left_out(&mut f, None, at);
             f.interval(self.counted())
         })
     }
@@ -1011,10 +1114,13 @@ impl<S: TermShape> TermSum<S> {
     pub fn enclose_slab(&self, slab: &FrustumSlab) -> Interval {
         let mut seg = Segment::new(&slab.axis, slab.t);
         seg.radius = slab.radius;
-        let [f] = self.values_from(|i| {
-            let r = self.segment_arg(i, &seg);
-            [(r.lo, r.hi)]
-        });
+        let [f] = self.values_from(
+            |i| {
+                let r = self.segment_arg(i, &seg);
+                [(r.lo, r.hi)]
+            },
+            None,
+        );
         f
     }
 
@@ -1022,7 +1128,7 @@ impl<S: TermShape> TermSum<S> {
     // Inlined into the caller's vector copy (`simd.rs`), whose FMA the engine's exp needs.
     #[inline(always)]
     pub fn enclose_cell(&self, lo: DVec3, hi: DVec3) -> Interval {
-        let [f] = self.values_from(|i| [self.cell_arg(i, lo, hi)]);
+        let [f] = self.values_from(|i| [self.cell_arg(i, lo, hi)], None);
         f
     }
 
@@ -1184,7 +1290,7 @@ impl<S: TermShape> PointValues for TermSum<S> {
             }
             return out;
         }
-        self.values_from(|i| self.point_args(i, &points))
+        self.values_from(|i| self.point_args(i, &points), Some(&points))
     }
 }
 
@@ -1205,7 +1311,7 @@ impl<S: TermShape> TermSum<S> {
         }
         let mut f = f.total();
         f.add((self.offset, self.offset));
-        self.add_left_out(&mut f, None);
+        self.add_left_out(&mut f, None, Where::Points(&[(points.x[j], points.mag[j])]));
         f.interval(self.counted())
     }
 }
@@ -1367,6 +1473,44 @@ impl TermSum<super::InversePower> {
         1.0 / self.inv_unit[0]
     }
 
+    /// Term `i`'s first-order model about `c` over the box [lo, hi], which holds `c`: a
+    /// gradient ĝ close to ∇f_i(c) (f_i = w_i h(|x − p_i|/d)), a bound M on the norm of f_i's
+    /// Hessian over the box, and a bound e on |ĝ − ∇f_i(c)|. `None` where the box may hold
+    /// p_i (the argument's lower bound is 0) or a bound is not finite.
+    ///
+    /// ∇²f_i = (w_i/d²)(h''(s) r̂r̂ᵀ + (h'(s)/s)(I − r̂r̂ᵀ)), so M = |w_i| C/d² with C
+    /// [`InversePower::curvature_bound`] over the box's argument range (rounded up by 10⁻¹²
+    /// relative, more than the products' and 1/d's roundings). ĝ = w_i h'(s̃)/d · r/|r| in
+    /// f64, r = c − p_i: s̃ = |r|·(1/d) is within 5u·s of s, which moves h' by at most
+    /// C·5u·s; h' at s̃ is within (n + 2 log₂ n + 4)u·B(s_lo) of its value (the power's
+    /// error and the linear factor's absolute one, [`InversePower`]'s docs, where
+    /// B = [`InversePower::slope_bound`] bounds both magnitudes), libm's pow within 2 ulps for
+    /// non-integer k; the direction and the products add a few u of |ĝ| ≤ |w_i|B/d. All of it
+    /// is below 100u·|w_i|(B(s_lo) + C·s_hi)/d: e is 10⁻¹² of that, plus the least
+    /// normal for what underflows.
+    pub(crate) fn first_order(
+        &self,
+        i: usize,
+        c: DVec3,
+        lo: DVec3,
+        hi: DVec3,
+    ) -> Option<(DVec3, f64, f64)> {
+        let (s_lo, s_hi) = self.cell_arg(i, lo, hi);
+        if !(s_lo > 0.0 && s_hi.is_finite()) {
+            return None;
+        }
+        let (w, inv) = (self.weights[i], self.inv_unit[i]);
+        let curvature = self.shape.curvature_bound(s_lo, s_hi);
+        let m = w.abs() * curvature * inv * inv * (1.0 + 1e-12);
+        let r = c - self.centre(i);
+        let dist = r.length();
+        let (_, dh) = self.shape.at((), dist * inv);
+        let g = r * (w * dh * inv / dist);
+        let e = 1e-12 * w.abs() * inv * (self.shape.slope_bound(s_lo) + curvature * s_hi)
+            + f64::MIN_POSITIVE;
+        (g.is_finite() && m.is_finite() && e.is_finite()).then_some((g, m, e))
+    }
+
     /// Term `i`'s w_i·h over the axis-aligned box [lo, hi], each bound one rounded product of
     /// outward-rounded ranges: summed with [`sum_interval`] over the terms it counts, whose
     /// widening holds those products' roundings (module docs). The scalar form of
@@ -1486,6 +1630,7 @@ mod tests {
     //! soundness is the conformance suite's (`tests/engine_conformance.rs`), which runs them.
 
     use super::*;
+    use crate::engine::dd::Dd;
     use crate::engine::simd;
     use crate::engine::{BlinnTerm, InversePower, Linear, WyvillTerm};
     use crate::rng::SplitMix64;
@@ -1549,6 +1694,158 @@ mod tests {
             let w = alone[c].arg(l);
             assert!(same(w.lo, v.lo) && same(w.hi, v.hi) && same(w.slope.0, v.slope.0));
         }
+    }
+
+    /// ĝ·(x(t) − c) and ĝ·v in double-double, from the exact point x(t) = o + t·v rather than
+    /// the rounded one (each product and sum within about 10⁻³² relative).
+    fn affine_reference(l: &LeftOut, ray: &Ray, t: f64) -> (Dd, Dd) {
+        let d = Dd::from;
+        let (o, v, g, c) = (ray.origin, ray.dir, l.slope, l.centre);
+        let (mut value, mut slope) = (d(0.0), d(0.0));
+        for k in 0..3 {
+            let x = d(o[k]).add(d(t).mul(d(v[k])));
+            value = value.add(d(g[k]).mul(x.add(d(-c[k]))));
+            slope = slope.add(d(g[k]).mul(d(v[k])));
+        }
+        (value, slope)
+    }
+
+    /// A left-out bound's affine part at rounded ray points, and its slope, hold the exact
+    /// values (double-double from the exact point) for slopes, centres and rays over many
+    /// orders of magnitude — rays from 10⁸ away, where the rounding of x(t) is largest against
+    /// the distance from c, near c, where ĝ·(x − c) cancels, and points near the origin far
+    /// from c, where x − c and the dot product round and the point does not. Without any one
+    /// of the widenings these fail.
+    #[test]
+    fn the_affine_part_holds_its_exact_value() {
+        let mut rng = SplitMix64::new(21);
+        let mag = |rng: &mut SplitMix64, lo: f64, hi: f64| 10f64.powf(rng.range(lo, hi));
+        for case in 0..20_000 {
+            let unit = |rng: &mut SplitMix64| {
+                DVec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                )
+            };
+            let centre = unit(&mut rng) * mag(&mut rng, -3.0, 6.0);
+            let l = LeftOut {
+                slope: unit(&mut rng) * mag(&mut rng, -3.0, 6.0),
+                centre,
+                ..LeftOut::constant(0.0, 0.0, 0.0)
+            };
+            let dir = unit(&mut rng).normalize_or(DVec3::X) * rng.range(0.5, 2.0);
+            let (ray, t) = if case % 4 == 3 {
+                // A point near the origin, computed almost exactly, far from the centre:
+                // x − c and the dot product round, the point hardly at all.
+                let ray = Ray::new(unit(&mut rng) * 1e-3, dir);
+                (ray, rng.range(0.0, 1e-2))
+            } else {
+                let far = if case % 4 == 0 {
+                    1e8
+                } else {
+                    mag(&mut rng, -2.0, 2.0)
+                };
+                let ray = Ray::new(centre - dir * far + unit(&mut rng) * 1e-3, dir);
+                (ray, far * rng.range(0.9, 1.1))
+            };
+            let points = RayPoints::new(&ray, [t]);
+            let (lo, hi) = l.affine_at(points.x[0], points.mag[0]);
+            let (s_lo, s_hi) = l.affine_slope(ray.dir);
+            let (value, slope) = affine_reference(&l, &ray, t);
+            assert!(
+                value.within(lo, hi),
+                "{l:?} at t = {t} of {ray:?}: [{lo}, {hi}] against {}",
+                value.value()
+            );
+            assert!(
+                slope.within(s_lo, s_hi),
+                "{l:?} along {ray:?}: [{s_lo}, {s_hi}] against {}",
+                slope.value()
+            );
+        }
+    }
+
+    /// A term's first-order model about a box's centre (`first_order`) holds the term and its
+    /// gradient at points of the box, both in interval arithmetic from
+    /// f = w·s^(−k)(s − 1), ∇f = (w/d)·s^(−k−1)((1 − k)s + k)·(x − p)/|x − p| at the exact
+    /// point: f(x) within f(c) + ĝ·(x − c) ± (½M|x − c|² + e|x − c|), |∇f(x) − ĝ| within
+    /// M|x − c| + e — for k from 1 to 6, boxes from 10⁻⁴ to 1 of the unit across, at 1.05 to 30
+    /// units from the point (near it the curvature bound is steepest), corners included.
+    #[test]
+    fn a_terms_first_order_model_holds_it_over_the_box() {
+        let mut rng = SplitMix64::new(22);
+        let p = Interval::point;
+        let mut checked = 0;
+        for case in 0..3000 {
+            let k = [1.0, 2.0, 3.0, 4.5, 6.0][case % 5];
+            let unit = rng.range(0.1, 2.0);
+            let point = DVec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 0.3);
+            let w = rng.range(0.2, 1.5);
+            let sum = TermSum::new(
+                InversePower::new(k),
+                0.0,
+                [Term {
+                    centre: point,
+                    weight: w,
+                    unit,
+                    param: (),
+                }],
+            );
+            let dir = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            )
+            .normalize_or(DVec3::X);
+            let half = unit * 10f64.powf(rng.range(-4.0, -0.3));
+            let c = point + dir * (unit * 10f64.powf(rng.range(0.0, 1.5)) + 2.0 * half);
+            let (lo, hi) = (c - DVec3::splat(half), c + DVec3::splat(half));
+            let Some((g, m, e)) = sum.first_order(0, c, lo, hi) else {
+                continue;
+            };
+            let at_c = sum.cell_term(0, c, c);
+            for i in 0..24 {
+                let corner = |bit: u32, l: f64, h: f64| if i & bit == 0 { l } else { h };
+                let x = if i < 8 {
+                    DVec3::new(
+                        corner(1, lo.x, hi.x),
+                        corner(2, lo.y, hi.y),
+                        corner(4, lo.z, hi.z),
+                    )
+                } else {
+                    c + DVec3::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    ) * half
+                };
+                let r: [Interval; 3] = std::array::from_fn(|k| p(x[k]) - p(point[k]));
+                let dist = (r[0].sqr() + r[1].sqr() + r[2].sqr()).sqrt();
+                let s = dist / p(unit);
+                let f = p(w) * s.powf(-k) * (s - Interval::ONE);
+                let dh = s.powf(-k - 1.0) * ((Interval::ONE - p(k)) * s + p(k));
+                let q: [Interval; 3] = std::array::from_fn(|k| p(x[k]) - p(c[k]));
+                let qn = (q[0].sqr() + q[1].sqr() + q[2].sqr()).sqrt().hi();
+                let model =
+                    p(at_c.0).hull(p(at_c.1)) + p(g.x) * q[0] + p(g.y) * q[1] + p(g.z) * q[2];
+                let rest = 0.5 * m * qn * qn + e * qn;
+                assert!(
+                    f.lo() >= model.lo() - rest && f.hi() <= model.hi() + rest,
+                    "k = {k}, box {half} at {c}: f({x}) = {f} outside {model} ± {rest}"
+                );
+                let grad: [Interval; 3] =
+                    std::array::from_fn(|k| p(w) / p(unit) * dh * r[k] / dist - p(g[k]));
+                let off = (grad[0].sqr() + grad[1].sqr() + grad[2].sqr()).sqrt().hi();
+                assert!(
+                    off <= m * qn + e,
+                    "k = {k}, box {half} at {c}: ∇f({x}) is {off} from ĝ {g}, bound {}",
+                    m * qn + e
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 50_000, "{checked}");
     }
 
     #[test]
@@ -1745,7 +2042,7 @@ mod tests {
         let seg = Segment::new(&ray, t);
         let mut lanes = Vec::new();
         sum.segment_args(&seg, &mut lanes);
-        let got = sum.natural_lanes(&lanes, ray.dir);
+        let got = sum.natural_lanes(&lanes, ray.dir, Where::Region);
         let (mut f, mut df) = (Acc::default(), Acc::default());
         for i in 0..sum.len() {
             let r = sum.segment_arg(i, &seg);

@@ -106,10 +106,17 @@ impl IntervalSolver {
                     certified: false,
                 });
             }
-            let mut step = self.decide(field, whole, ray, t, refinement, work, c);
-            if let (Step::Split, Some(whole)) = (&step, whole) {
-                step = self.decide(whole.root, None, ray, t, refinement, work, c);
-                c.term_visits += whole.root.centres().len() as u64;
+            let mut step = self.decide(field, whole, None, ray, t, refinement, work, c);
+            let bottom = t.width() <= isolation.at(t.hi()) || depth >= MAX_DEPTH;
+            if let (Step::Split { open }, Some(whole)) = (&step, whole) {
+                // Where the restriction's enclosures hold 0 even without its bound's width,
+                // the whole's would too: split without asking it, except at the bottom,
+                // where only the whole may report a tangent root.
+                if !*open || bottom {
+                    let near = Some(field);
+                    step = self.decide(whole.root, None, near, ray, t, refinement, work, c);
+                    c.term_visits += whole.root.centres().len() as u64;
+                }
             }
             if whole.is_some() {
                 c.term_visits += field.centres().len() as u64;
@@ -117,9 +124,9 @@ impl IntervalSolver {
             match step {
                 Step::Empty => continue,
                 Step::Root(root) => return Some(root),
-                Step::Split => {}
+                Step::Split { .. } => {}
             }
-            if t.width() <= isolation.at(t.hi()) || depth >= MAX_DEPTH {
+            if bottom {
                 return Some(Root {
                     t: t.mid(),
                     certified: false,
@@ -134,12 +141,14 @@ impl IntervalSolver {
     }
 
     /// What one enclosure of `field` over `t` decides: no root, a root (refined with `whole`
-    /// where given, else with `field`), or nothing.
+    /// where given, else with `field` — helped by `near`, a restriction of it, where given:
+    /// [`refine_near`]), or nothing.
     #[allow(clippy::too_many_arguments)]
     fn decide(
         &self,
         field: &RootFn,
         whole: Option<Whole>,
+        near: Option<&RootFn>,
         ray: &Ray,
         t: Interval,
         refinement: Resolution,
@@ -155,24 +164,30 @@ impl IntervalSolver {
             return Step::Empty;
         }
         if self.monotone_shortcut && !e.df.is_empty() && !e.df.contains(0.0) {
-            match self.monotone(field, whole, ray, t, e.ends, refinement, work, c) {
+            match self.monotone(field, (whole, near), ray, t, e.ends, refinement, work, c) {
                 Ends::Root(root) => return Step::Root(root),
                 Ends::None => return Step::Empty,
-                Ends::Undecided => {}
+                Ends::Undecided => return Step::Split { open: false },
             }
         }
-        Step::Split
+        // Whether F and F' would hold 0 with the left-out terms' bound shrunk to a point.
+        let open = field.leaves_out().is_some_and(|l| {
+            let (w, wd) = (l.hi - l.lo, 2.0 * l.gradient * ray.dir.length());
+            e.f.lo() + w < 0.0 && e.f.hi() - w > 0.0 && e.df.lo() + wd < 0.0 && e.df.hi() - wd > 0.0
+        });
+        Step::Split { open }
     }
 
     /// On a segment where F is monotone: the root, if the ends' signs differ. The ends' values
     /// are taken from the segment's enclosure when it computed them. With `whole` (`field` a
     /// restriction of it), an end whose sign `field` cannot tell decides nothing, and the root
-    /// is refined with `whole`.
+    /// is refined with `whole`; with `near` (a restriction of `field`), the root is refined
+    /// with `field` helped by `near`.
     #[allow(clippy::too_many_arguments)]
     fn monotone(
         &self,
         field: &RootFn,
-        whole: Option<Whole>,
+        (whole, near): (Option<Whole>, Option<&RootFn>),
         ray: &Ray,
         t: Interval,
         ends: Option<(Interval, Interval)>,
@@ -234,9 +249,12 @@ impl IntervalSolver {
                 let (fa, fb) = (ea.mid(), eb.mid());
                 let budget = self.work_cap.saturating_sub(*work);
                 let before = c.refinement_steps;
-                let t = match whole {
-                    Some(w) => refine_near(field, w.root, ray, (a, fa), (b, fb), res, budget, c),
-                    None => refine(field, ray, (a, fa), (b, fb), res, budget, c),
+                let t = match (whole, near) {
+                    (Some(w), _) => {
+                        refine_near(field, w.root, ray, (a, fa), (b, fb), res, budget, c)
+                    }
+                    (None, Some(n)) => refine_near(n, field, ray, (a, fa), (b, fb), res, budget, c),
+                    (None, None) => refine(field, ray, (a, fa), (b, fb), res, budget, c),
                 };
                 *work += c.refinement_steps - before;
                 Ends::Root(Root { t, certified: true })
@@ -252,8 +270,10 @@ enum Step {
     Empty,
     /// Its first root.
     Root(Root),
-    /// Nothing: split it.
-    Split,
+    /// Nothing: split it. `open`: the enclosures of a restriction hold 0 even without the
+    /// width of what it leaves out, so the whole sum would decide nothing either (as a rule:
+    /// it is asked at the bottom all the same).
+    Split { open: bool },
 }
 
 /// A segment whose end is more than this many times its start is split geometrically: 2⁴⁰,
@@ -365,7 +385,16 @@ mod tests {
         let (mut work, mut c) = (0, Counters::default());
         let seg = Interval::new(2.0, 2.6).unwrap();
         assert!(matches!(
-            solver.monotone(&field, None, &ray, seg, None, res, &mut work, &mut c),
+            solver.monotone(
+                &field,
+                (None, None),
+                &ray,
+                seg,
+                None,
+                res,
+                &mut work,
+                &mut c
+            ),
             Ends::Undecided
         ));
         // The search goes on past the point to where the ray leaves the blob (F < 0 inside,
