@@ -185,6 +185,7 @@ pub(crate) fn ball_sums(g: &PowerSum, balls: &[Ball]) -> Option<CellSums> {
     let mut sums = CellSums::default();
     let (mut active, mut order) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let mut models = Vec::with_capacity(n);
+    let mut is_frozen = Vec::with_capacity(n);
     for (i, b) in balls.iter().enumerate() {
         let c = b.centre;
         let (lo, hi) = (c - DVec3::splat(b.radius), c + DVec3::splat(b.radius));
@@ -209,20 +210,21 @@ pub(crate) fn ball_sums(g: &PowerSum, balls: &[Ball]) -> Option<CellSums> {
         order.extend((0..n).filter(|&j| cost(j).is_some_and(f64::is_finite)));
         order.sort_by(|&x, &y| cost(x).unwrap().total_cmp(&cost(y).unwrap()));
         let mut room = BALL_SHARE * magnitude;
-        let mut frozen = vec![false; n];
+        is_frozen.clear();
+        is_frozen.resize(n, false);
         for &j in &order {
             let cj = cost(j).unwrap();
             if cj > room {
                 break;
             }
             room -= cj;
-            frozen[j] = true;
+            is_frozen[j] = true;
         }
         let (mut v, mut v_mag, mut v_n) = ((0.0, 0.0), 0.0, 0);
         let (mut slope, mut slope_mag, mut m, mut e) = (DVec3::ZERO, 0.0, 0.0, 0.0);
         active.clear();
         for j in 0..n {
-            match models[j].filter(|_| frozen[j]) {
+            match models[j].filter(|_| is_frozen[j]) {
                 Some((gj, mj, ej)) => {
                     let (a, b) = values[j];
                     v = (v.0 + a, v.1 + b);

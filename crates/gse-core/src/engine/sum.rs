@@ -1089,10 +1089,9 @@ impl<S: TermShape> TermSum<S> {
                 None => f[j].add((self.offset, self.offset)),
             }
         }
-        let mut j = 0;
-        f.map(|mut f| {
+        std::array::from_fn(|j| {
+            let mut f = f[j];
             let at = points.map(|p| [(p.x[j], p.mag[j])]);
-            j += 1;
             let at = at.as_ref().map_or(Where::Region, |a| Where::Points(a));
             self.add_left_out(&mut f, None, at);
             f.interval(self.counted())
