@@ -24,7 +24,7 @@
 //! that is not (a ray from 10¹² away, whose rounding exceeds the growth) is searched with the
 //! whole sum.
 
-use crate::engine::LeftOut;
+use crate::engine::{LeftOut, ray_point};
 use crate::ray::Ray;
 use glam::DVec3;
 use gse_interval::Interval;
@@ -153,12 +153,10 @@ impl Frozen {
             return self.at_centre;
         }
         let centre = self.at_centre.centre;
-        let o = ray.origin.abs().element_sum();
         let mut far: f64 = 0.0;
         for s in segments {
             for t in [s.lo(), s.hi()] {
-                let x = ray.at(t);
-                let mag = o + (t * ray.dir).abs().element_sum() + x.abs().element_sum();
+                let (x, mag) = ray_point(ray, t);
                 far = far.max((x - centre).length() + 2.0 * f64::EPSILON * mag);
             }
         }

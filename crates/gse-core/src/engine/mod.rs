@@ -52,7 +52,7 @@ pub use shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape};
 pub use shapes::{BlinnTerm, InversePower, Linear, PovBlobTerm, WyvillTerm};
 pub use slab::FrustumSlab;
 pub use sum::{LeftOut, Term, TermSum};
-pub(crate) use sum::{finite_mag, sum_interval};
+pub(crate) use sum::{finite_mag, ray_point, sum_interval};
 
 use crate::BlinnBlobs;
 use crate::ball_tree::{BallTree, Gathered};

@@ -1265,15 +1265,22 @@ pub(super) struct RayPoints<const N: usize> {
 
 impl<const N: usize> RayPoints<N> {
     pub(super) fn new(ray: &Ray, ts: [f64; N]) -> Self {
-        let o = ray.origin.abs().element_sum();
-        let x = ts.map(|t| ray.at(t));
+        let points = ts.map(|t| ray_point(ray, t));
         RayPoints {
-            x,
-            mag: std::array::from_fn(|j| {
-                o + (ts[j] * ray.dir).abs().element_sum() + x[j].abs().element_sum()
-            }),
+            x: points.map(|p| p.0),
+            mag: points.map(|p| p.1),
         }
     }
+}
+
+/// The rounded point x̃ = fl(o + t·v) of `ray` and the magnitude |o|₁ + |t|·|v|₁ + |x̃|₁ its
+/// error is bounded by (|x̃ − x|₁ within 1.01u of it; module docs).
+#[inline(always)]
+pub(crate) fn ray_point(ray: &Ray, t: f64) -> (DVec3, f64) {
+    let x = ray.at(t);
+    let mag =
+        ray.origin.abs().element_sum() + (t * ray.dir).abs().element_sum() + x.abs().element_sum();
+    (x, mag)
 }
 
 impl<S: TermShape> PointValues for TermSum<S> {
