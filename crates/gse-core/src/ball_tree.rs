@@ -169,6 +169,25 @@ impl BallTree {
     /// every t in `range` where the ray is inside the ball. Balls the ray misses in `range`
     /// are not visited.
     pub fn for_each_chord(&self, ray: &Ray, range: Interval, mut f: impl FnMut(u32, Interval)) {
+        self.walk_chords(ray, range, |i, chord| {
+            f(i, chord);
+            true
+        });
+    }
+
+    /// Whether `ray` passes through any ball within `range` (the walk of
+    /// [`BallTree::for_each_chord`], stopped at the first chord).
+    pub fn meets_any(&self, ray: &Ray, range: Interval) -> bool {
+        let mut met = false;
+        self.walk_chords(ray, range, |_, _| {
+            met = true;
+            false
+        });
+        met
+    }
+
+    /// [`BallTree::for_each_chord`] for as long as `f` returns true.
+    fn walk_chords(&self, ray: &Ray, range: Interval, mut f: impl FnMut(u32, Interval) -> bool) {
         if self.nodes.is_empty() || range.is_empty() {
             return;
         }
@@ -187,8 +206,10 @@ impl BallTree {
             if node.count > 0 {
                 let r = node.first as usize..(node.first + node.count) as usize;
                 for (b, &i) in self.balls[r.clone()].iter().zip(&self.index[r]) {
-                    if let Some(chord) = meets(b) {
-                        f(i, chord);
+                    if let Some(chord) = meets(b)
+                        && !f(i, chord)
+                    {
+                        return;
                     }
                 }
             } else {
@@ -264,13 +285,29 @@ impl BallTree {
         Gathered { tree, complete_to }
     }
 
+    /// Calls `f(i)` for every ball `i` that meets `ball` (and maybe for a few that come
+    /// within a relative 10⁻¹² of it: the test is enlarged by the distance's rounding, so no
+    /// ball that meets it is ever skipped).
+    pub fn for_each_meeting(&self, ball: &Ball, f: impl FnMut(u32)) {
+        let meets = |b: &Ball| {
+            (ball.centre - b.centre).length() <= (b.radius + ball.radius) * (1.0 + SLACK)
+        };
+        self.for_each_where(meets, f);
+    }
+
     /// Calls `f(i)` for every ball `i` that holds `x`.
-    pub fn for_each_containing(&self, x: DVec3, mut f: impl FnMut(u32)) {
+    pub fn for_each_containing(&self, x: DVec3, f: impl FnMut(u32)) {
+        // Enlarged by the rounding of the distance, so a ball that holds x is never skipped.
+        let holds = |b: &Ball| (x - b.centre).length() <= b.radius * (1.0 + SLACK);
+        self.for_each_where(holds, f);
+    }
+
+    /// Calls `f(i)` for every ball `i` that passes `holds`, a test that every node ball holding
+    /// a ball that passes it passes too.
+    fn for_each_where(&self, holds: impl Fn(&Ball) -> bool, mut f: impl FnMut(u32)) {
         if self.nodes.is_empty() {
             return;
         }
-        // Enlarged by the rounding of the distance, so a ball that holds x is never skipped.
-        let holds = |b: &Ball| (x - b.centre).length() <= b.radius * (1.0 + SLACK);
         let mut stack = [0u32; STACK];
         let mut top = 1;
         while top > 0 {

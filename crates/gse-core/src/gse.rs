@@ -12,6 +12,7 @@ use crate::distance::{SegmentDistance, segment_distance};
 use crate::field::{Enclosure, Field, Formula};
 use crate::model::{BumpFn, GseModel, ShapeFamily};
 use crate::ray::Ray;
+use crate::tight_balls::Weight;
 use glam::DVec3;
 use gse_interval::{Dual, Interval, Real};
 use std::cell::RefCell;
@@ -192,15 +193,16 @@ impl Field for GseModel {
 
     /// With every weight ≥ 0 and no bumps, the weighted average of the distances lies between
     /// the least and the greatest d_i over the points of positive weight, so the surface lies in
-    /// the union of the balls B(p_i, d) of those points (SPEC §1); for `inverse-power` models
-    /// those balls are shrunk further by `tight_balls`. With negative weights, an
+    /// the union of the balls B(p_i, d) of those points (SPEC §1), and so it does with a bump
+    /// whose weights never turn negative; those balls are shrunk further by `tight_balls`. With negative weights, an
     /// `inverse-power` model of many points gets the cells of `cell_bounds`, one of a few
     /// points the shells of `shells`; otherwise a far-field ball.
     fn bounds(&self) -> Option<Bounds> {
         let pts = self.points();
         if self.weights_never_flip() {
             if let Some(g) = crate::engine::inverse_power_sum(self) {
-                let balls = crate::tight_balls::tight_balls(&g);
+                let live: Vec<_> = g.points().map(|(c, w)| (c, Weight::exact(w))).collect();
+                let balls = crate::tight_balls::tight_balls(&g, &live);
                 let sums = crate::cell_bounds::ball_sums(&g, &balls);
                 let bounds = Bounds::new(balls);
                 return Some(match sums {
@@ -208,14 +210,15 @@ impl Field for GseModel {
                     None => bounds,
                 });
             }
-            let balls = pts
-                .iter()
-                .filter(|p| p.weight() > 0.0)
-                .map(|p| Ball {
-                    centre: p.position(),
-                    radius: self.size(),
-                })
-                .collect();
+            let balls = crate::tight_balls::bracketed_balls(self).unwrap_or_else(|| {
+                pts.iter()
+                    .filter(|p| p.weight() > 0.0)
+                    .map(|p| Ball {
+                        centre: p.position(),
+                        radius: self.size(),
+                    })
+                    .collect()
+            });
             return Some(Bounds::new(balls));
         }
         crate::cell_bounds::cell_bounds(self)
@@ -284,7 +287,7 @@ pub fn far_field_ball(model: &GseModel) -> Option<Ball> {
 }
 
 /// The range of f over every point where d_i / d_max lies in `ratio` (⊆ [0, 1]).
-fn shape_range(model: &GseModel, ratio: Interval) -> Interval {
+pub(crate) fn shape_range(model: &GseModel, ratio: Interval) -> Interval {
     let shape = model.shape();
     if model.points().len() == 1 {
         return Interval::ONE;

@@ -31,6 +31,7 @@ mod atoms;
 pub mod ball_tree;
 pub mod beam;
 mod blinn;
+pub mod blob_balls;
 pub mod bounds;
 mod cell_bounds;
 pub mod cell_sums;

@@ -340,14 +340,14 @@ proptest! {
     }
 }
 
-/// Bumpy models of positive weights, every family, with amplitudes on both sides of the
-/// weights' least value φ·f_min (where a weight can turn negative).
+/// Models of positive weights, every family, with a ripple of amplitude on both sides of the
+/// weights' least value φ·f_min (where a weight can turn negative) or, one in four, none.
 fn bumpy_positive() -> impl Strategy<Value = GseModel> {
     (
-        prop::collection::vec((vec3(0.6), 0.3..1.0f64), 2..6),
+        prop::collection::vec((vec3(0.6), 0.3..1.0f64), 1..6),
         0.4..1.0f64,
         0usize..4,
-        0.01..0.6f64,
+        0.0..0.6f64,
         0.1..0.5f64,
     )
         .prop_filter_map("degenerate model", |(pts, d, family, a, wavelength)| {
@@ -356,7 +356,11 @@ fn bumpy_positive() -> impl Strategy<Value = GseModel> {
                 .map(|(p, w)| GravityPoint::new(p, w).ok())
                 .collect::<Option<Vec<_>>>()?;
             let family = ShapeFamily::ALL[family];
-            let bump = BumpFn::Ripple(gse_core::Ripple::new(a, wavelength, 0.3).ok()?);
+            let bump = if a < 0.15 {
+                BumpFn::None
+            } else {
+                BumpFn::Ripple(gse_core::Ripple::new(a - 0.14, wavelength, 0.3).ok()?)
+            };
             GseModel::new(pts, d, ShapeFn::default_for(family), bump).ok()
         })
 }
@@ -364,13 +368,16 @@ fn bumpy_positive() -> impl Strategy<Value = GseModel> {
 proptest! {
     #![proptest_config(Config { cases: 300, failure_persistence: None, ..Config::default() })]
 
-    /// A bumpy model whose weights never turn negative is bounded by the balls B(p_i, d):
-    /// outside them F is never certified ≤ 0, sampled just outside each ball and around them.
+    /// A model whose weights never turn negative, bump or not, is bounded by its tight balls
+    /// (`tight_balls`: within B(p_i, d), shrunk where the other points' terms allow): outside
+    /// them F is never certified ≤ 0, sampled just outside each ball and around them. Fails
+    /// if either bracket weight ψ^± is taken on the wrong side of φ.
     #[test]
-    fn no_bumpy_surface_lies_outside_the_point_balls(model in bumpy_positive(), seed in 0u64..1000) {
+    fn no_surface_lies_outside_the_tight_balls(model in bumpy_positive(), seed in 0u64..1000) {
         prop_assume!(model.weights_never_flip());
         let bounds = model.bounds().expect("bounded");
-        prop_assert!(bounds.balls().iter().all(|b| b.radius == model.size()));
+        // Within d (to the rounding of d = 1/(1/d) that the term sums keep).
+        prop_assert!(bounds.balls().iter().all(|b| b.radius <= model.size() * (1.0 + 1e-15)));
         let mut rng = gse_core::rng::SplitMix64::new(seed);
         let ray = |x: DVec3| gse_core::Ray::new(x, DVec3::X);
         let mut outside = 0;

@@ -341,6 +341,9 @@ impl World {
                 } else {
                     solver.find_counting_terms(&o.root, ray, &scratch.segments, query, c)
                 }
+            } else if !o.root.may_hold_surface(ray, limit) {
+                // An object searched by its atoms' balls whose surface balls the ray misses.
+                None
             } else if let Some((k, reach)) = gathered {
                 let (near, far) = split_at(limit, reach);
                 let mut found = None;
@@ -524,7 +527,8 @@ const PIECE: usize = 4;
 /// in `scratch.chords` (sorted by start): piece by piece, front to back, each piece the span
 /// from one chord's start to the start of the chord [`PIECE`] later (the last to the end of
 /// the last chord), with the root function of only the atoms whose chords meet the piece —
-/// every other term is 0 throughout it. The first piece with a root gives it: every root of
+/// every other term is 0 throughout it — and only within those atoms' surface balls
+/// ([`RootFn::search_part`]), whose union holds the surface. The first piece with a root gives it: every root of
 /// a later piece lies at or beyond this piece's end. With a hit in the first piece or two, a
 /// ray through a large molecule is searched with a few atoms instead of every one it passes.
 fn trace_pieces(
@@ -555,17 +559,30 @@ fn trace_pieces(
         segments.clear();
         active.clear();
         // The chords that meet [t0, t1]: they start by t1 (a prefix, as they are sorted) and
-        // end at t0 or later.
+        // end at t0 or later. Each atom's term counts in the whole piece, but the surface can
+        // only be within the atoms' surface balls, which are searched.
         for (i, t) in chords.iter().take_while(|(_, t)| t.lo() <= t1) {
             if t.hi() >= t0 {
                 active.push(*i);
-                segments.push(Interval::new(t.lo().max(t0), t.hi().min(t1)).unwrap_or(*t));
+                let chord = Interval::new(t.lo().max(t0), t.hi().min(t1)).unwrap_or(*t);
+                if let Some(part) = root.search_part(*i, ray, chord) {
+                    segments.push(part);
+                }
             }
         }
         first = next;
+        if segments.is_empty() {
+            continue;
+        }
         merge_sorted(segments);
         active.sort_unstable();
-        let piece = restricted_in(&mut local[object], root, active, root.left_out());
+        // Every atom active (a small molecule): the whole root function, which leaves nothing
+        // out, without a copy.
+        let piece = if active.len() == root.centres().len() {
+            root
+        } else {
+            restricted_in(&mut local[object], root, active, root.left_out())
+        };
         if let Some(hit) = solver.find_counting_terms(piece, ray, segments, query, c) {
             return Some(hit);
         }

@@ -472,6 +472,7 @@ impl GseSum {
     /// What every term shares over a range of δ: 1/δ, the bump factor c(δ), and D(δ) — c'(δ)
     /// where c ≠ 1, else 1/δ² (δ^-k is decreasing in δ: by outward products of 1/δ). 1/δ and
     /// c are ⊆ [0, +∞], for the products that rely on it ([`W::mul_nonneg`]).
+    #[inline(always)]
     fn shared(&self, delta: W) -> Shared {
         let inv = recip_nonneg(delta);
         match &self.part {

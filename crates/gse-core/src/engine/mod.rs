@@ -57,6 +57,8 @@ pub(crate) use sum::{finite_mag, ray_point, sum_interval};
 use crate::BlinnBlobs;
 use crate::ball_tree::{BallTree, Gathered};
 use crate::beam::Cone;
+use crate::blob_balls::surface_balls;
+use crate::bounds::Ball;
 use crate::compact::{CompactBlobs, Falloff};
 use crate::field::{Enclosure, Field};
 use crate::model::{BumpFn, GseModel, ShapeFamily};
@@ -84,6 +86,65 @@ struct Local {
     tree: BallTree,
     /// `None` where a term is exactly 0 outside its ball.
     left_out: Option<LeftOut>,
+    /// Each atom's surface ball ([`crate::blob_balls`]), inside its ball in `tree`: the
+    /// surface lies in their union. `None` for an atom whose term is never positive.
+    surface: Vec<Option<Ball>>,
+    /// Where a ray search looks within each atom's chord (see [`Search`]).
+    search: Vec<Search>,
+    /// The surface balls' hierarchy, where they are far smaller than the atoms' balls (so that
+    /// a ray can be told it misses the surface at the cost of a walk).
+    surface_tree: Option<BallTree>,
+}
+
+/// Which part of an atom's chord a ray search looks in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Search {
+    /// None: the atom's term is never positive, so the surface is not in its ball.
+    Nothing,
+    /// The whole chord: the surface ball is nearly the atom's ball, and clipping it would cost
+    /// more than it saves.
+    Whole,
+    /// The chord of this surface ball.
+    Within(Ball),
+}
+
+/// A surface ball is clipped when its radius is below this share of the atom's ball's.
+const CLIP_BELOW: f64 = crate::blob_balls::WORTH;
+/// The surface balls get their own hierarchy, walked before an atom's chords, when their
+/// volume is below this share of the atoms' balls'.
+const WALK_BELOW: f64 = 0.5;
+
+impl Local {
+    /// The atoms' balls' hierarchy, what those outside their balls add, and the surface balls
+    /// (`surface`, in atom order; `reach` the atoms' balls in atom order).
+    fn new(
+        tree: BallTree,
+        left_out: Option<LeftOut>,
+        surface: Vec<Option<Ball>>,
+        reach: &[Ball],
+    ) -> Local {
+        let search = surface
+            .iter()
+            .zip(reach)
+            .map(|(s, r)| match s {
+                None => Search::Nothing,
+                Some(b) if b.radius < CLIP_BELOW * r.radius => Search::Within(*b),
+                Some(_) => Search::Whole,
+            })
+            .collect();
+        let volume = |r: f64| r * r * r;
+        let inner: f64 = surface.iter().flatten().map(|b| volume(b.radius)).sum();
+        let outer: f64 = reach.iter().map(|b| volume(b.radius)).sum();
+        let surface_tree = (inner < WALK_BELOW * outer)
+            .then(|| BallTree::new(&surface.iter().flatten().copied().collect::<Vec<_>>()));
+        Local {
+            tree,
+            left_out,
+            surface,
+            search,
+            surface_tree,
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -156,8 +217,8 @@ impl RootFn {
 
     fn with(kind: Kind, field: &AnyField) -> RootFn {
         let local = match (&kind, field) {
-            (Kind::Wyvill(_), AnyField::Soft(m)) => Some(support_balls(m.atoms())),
-            (Kind::PovBlob(_), AnyField::Blob(m)) => Some(support_balls(m.atoms())),
+            (Kind::Wyvill(_), AnyField::Soft(m)) => Some(support_balls(m)),
+            (Kind::PovBlob(_), AnyField::Blob(m)) => Some(support_balls(m)),
             (Kind::Blinn(_), AnyField::Blinn(m)) => blinn_balls(m),
             _ => None,
         };
@@ -203,6 +264,37 @@ impl RootFn {
             .for_each_chord(ray, range, |i, chord| chords.push((i, chord)));
         sort_chords(chords);
         true
+    }
+
+    /// For a root function with [`RootFn::local_chords`], the part of atom `i`'s `chord` along
+    /// `ray` that a search must look in: the surface lies in the union of the atoms' surface
+    /// balls ([`crate::blob_balls`]), so a search of the atoms' chords may keep to their
+    /// chords of those. `None` where that part is empty; the whole chord where the root
+    /// function has no atoms' balls.
+    pub fn search_part(&self, i: u32, ray: &Ray, chord: Interval) -> Option<Interval> {
+        let Some(local) = &self.local else {
+            return Some(chord);
+        };
+        match local.search.get(i as usize)? {
+            Search::Nothing => None,
+            Search::Whole => Some(chord),
+            Search::Within(b) => {
+                let (a, z) = b.clip(ray)?;
+                let part = chord.intersection(Interval::new(a, z).ok()?);
+                (!part.is_empty()).then_some(part)
+            }
+        }
+    }
+
+    /// Whether `ray` may meet the surface within `range`: false only for a root function with
+    /// [`RootFn::local_chords`] whose atoms' surface balls ([`crate::blob_balls`]) the ray
+    /// misses there, when those are far smaller than the atoms' balls (else the walk is not
+    /// made, and the answer is true).
+    pub fn may_hold_surface(&self, ray: &Ray, range: Interval) -> bool {
+        self.local
+            .as_ref()
+            .and_then(|l| l.surface_tree.as_ref())
+            .is_none_or(|t| t.meets_any(ray, range))
     }
 
     /// Whether rays are searched with only the atoms whose balls they pass
@@ -464,11 +556,27 @@ fn gse_terms(m: &GseModel) -> Option<Kind> {
 /// The `inverse-power` term sum G of a model without bumps (also what [`crate::tight_balls`]
 /// proves its radii with).
 pub(crate) fn inverse_power_sum(m: &GseModel) -> Option<TermSum<InversePower>> {
+    if m.bump() != BumpFn::None {
+        return None;
+    }
+    inverse_power_terms(m)
+}
+
+/// Σ φ_i h(s_i) with the `inverse-power` shape h = s^−k (s − 1) over an `inverse-power`
+/// model's points of non-zero weight, bump or not (what [`crate::tight_balls`] bounds a
+/// bumpy model's terms by).
+pub(crate) fn inverse_power_terms(m: &GseModel) -> Option<TermSum<InversePower>> {
     let k = m.shape().param()?;
-    if m.shape().family() != ShapeFamily::InversePower || m.bump() != BumpFn::None {
+    if m.shape().family() != ShapeFamily::InversePower {
         return None;
     }
     Some(TermSum::new(InversePower::new(k), 0.0, weighted_points(m)))
+}
+
+/// Σ φ_i (s_i − 1) over a model's points of non-zero weight (what [`crate::tight_balls`]
+/// bounds the ratio families' terms by).
+pub(crate) fn linear_terms(m: &GseModel) -> TermSum<Linear> {
+    TermSum::new(Linear, 0.0, weighted_points(m))
 }
 
 /// The terms of a model's points of non-zero weight, in units of d.
@@ -513,11 +621,11 @@ fn compact_terms<K: Falloff, S: TermShape<Param = ()>>(
 
 /// The hierarchy of a compact family's atom balls: a compact atom's reach is its radius R, and
 /// outside ball i term i is 0.
-fn support_balls<K: Falloff>(atoms: &[crate::compact::CompactAtom<K>]) -> Local {
-    Local {
-        tree: BallTree::new(&crate::atoms::reach_balls(atoms)),
-        left_out: None,
-    }
+fn support_balls<K: Falloff>(m: &CompactBlobs<K>) -> Local {
+    let balls = crate::atoms::reach_balls(m.atoms());
+    let tree = BallTree::new(&balls);
+    let surface = surface_balls(m.atoms(), m.threshold(), &balls, &tree, 0.0);
+    Local::new(tree, None, surface, &balls)
 }
 
 /// The share of S = F/T that all the atoms a Blinn ray search leaves out may add together,
@@ -560,10 +668,15 @@ fn blinn_balls(m: &BlinnBlobs) -> Option<Local> {
             radius,
         });
     }
-    Some(Local {
-        tree: BallTree::new(&balls),
-        left_out: Some(LeftOut::constant(-value.hi(), 0.0, gradient.hi())),
-    })
+    let tree = BallTree::new(&balls);
+    // The tails are shares of T (each cut-off is for the scale 1).
+    let surface = surface_balls(m.atoms(), m.threshold(), &balls, &tree, value.hi());
+    Some(Local::new(
+        tree,
+        Some(LeftOut::constant(-value.hi(), 0.0, gradient.hi())),
+        surface,
+        &balls,
+    ))
 }
 
 #[cfg(test)]
@@ -589,6 +702,137 @@ mod tests {
                 sort_chords(&mut chords);
                 assert_eq!(chords, want, "n = {n}, jitter = {jitter}");
             }
+        }
+    }
+
+    /// Blob fields whose atoms crowd (so that many atoms' balls meet), with negative
+    /// strengths among the compact ones, and the bundled Blinn molecule.
+    fn crowded_blobs() -> Vec<(&'static str, AnyField)> {
+        use crate::{BlinnAtom, BlobAtom, PovBlob, SoftAtom, SoftObjects};
+        let mut rng = SplitMix64::new(17);
+        let mut at = |side: f64| {
+            DVec3::new(
+                rng.range(-side, side),
+                rng.range(-side, side),
+                rng.range(-side, side),
+            )
+        };
+        let molecule = [
+            (DVec3::ZERO, 0.9, -2.5),
+            (DVec3::new(0.0, 1.05, 0.0), 0.55, -2.0),
+            (DVec3::new(0.99, -0.35, 0.0), 0.55, -2.0),
+            (DVec3::new(-0.495, -0.35, 0.857), 0.55, -2.0),
+            (DVec3::new(-0.495, -0.35, -0.857), 0.55, -2.0),
+        ];
+        let blinn = |atoms: Vec<BlinnAtom>| AnyField::Blinn(BlinnBlobs::new(atoms, 1.0).unwrap());
+        let cluster: Vec<_> = (0..40)
+            .map(|i| {
+                let b = [-0.5, -1.3, -2.3, -4.0][i % 4];
+                BlinnAtom::new(at(1.5), 0.4 + 0.1 * (i % 6) as f64, b).unwrap()
+            })
+            .collect();
+        let soft: Vec<_> = (0..30)
+            .map(|i| SoftAtom::new(at(1.2), 0.8 + 0.1 * (i % 5) as f64, [1.0, 0.7, -0.6][i % 3]))
+            .collect::<Result<_, _>>()
+            .unwrap();
+        let pov: Vec<_> = (0..30)
+            .map(|i| BlobAtom::new(at(1.2), 0.9 + 0.1 * (i % 4) as f64, [1.0, 2.0, -1.5][i % 3]))
+            .collect::<Result<_, _>>()
+            .unwrap();
+        vec![
+            (
+                "blinn-molecule",
+                blinn(
+                    molecule
+                        .iter()
+                        .map(|&(c, r, b)| BlinnAtom::new(c, r, b).unwrap())
+                        .collect(),
+                ),
+            ),
+            ("blinn cluster", blinn(cluster)),
+            ("soft", AnyField::Soft(SoftObjects::new(soft, 0.5).unwrap())),
+            ("pov-blob", AnyField::Blob(PovBlob::new(pov, 0.6).unwrap())),
+        ]
+    }
+
+    /// Outside every surface ball F ≥ 0 (to rounding), at points crowded just outside them and
+    /// spread over the atoms' balls: fails if a ball's share is not divided among the atoms
+    /// whose balls meet it (F then falls to about −T between two atoms).
+    #[test]
+    fn the_surface_lies_in_the_surface_balls() {
+        for (name, field) in crowded_blobs() {
+            let root = RootFn::of(&field);
+            let local = root.local.as_ref().unwrap();
+            let balls: Vec<Ball> = local.surface.iter().flatten().copied().collect();
+            assert!(!balls.is_empty(), "{name}");
+            let outside = |x: DVec3| balls.iter().all(|b| (x - b.centre).length() > b.radius);
+            let mut rng = SplitMix64::new(5);
+            let (mut checked, mut least) = (0, f64::INFINITY);
+            for k in 0..60_000 {
+                // A point just outside a surface ball, or anywhere in an atom's reach ball.
+                let b = if k % 2 == 0 {
+                    let b = balls[k / 2 % balls.len()];
+                    Ball {
+                        radius: b.radius * rng.range(1.0, 1.3),
+                        ..b
+                    }
+                } else {
+                    let i = k / 2 % local.surface.len();
+                    Ball {
+                        centre: root.centres()[i],
+                        radius: 3.0 * rng.next_f64(),
+                    }
+                };
+                let dir = DVec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                );
+                let x = b.centre + dir.normalize() * b.radius;
+                if !x.is_finite() || !outside(x) {
+                    continue;
+                }
+                let f = field.value(x);
+                least = least.min(f);
+                checked += 1;
+                assert!(
+                    f >= -1e-9,
+                    "{name}: F({x}) = {f} outside every surface ball"
+                );
+            }
+            assert!(checked > 10_000, "{name}: {checked} points checked");
+            println!("{name}: least F outside the surface balls {least:.3}");
+        }
+    }
+
+    /// The bundled Blinn molecule's surface balls are less than half its reach balls (a
+    /// 10⁻¹² share cut-off, 3.5–4 radii), and each atom of positive strength has one.
+    #[test]
+    fn surface_balls_are_far_inside_the_reach_balls() {
+        let (_, field) = crowded_blobs().remove(0);
+        let root = RootFn::of(&field);
+        let local = root.local.as_ref().unwrap();
+        let AnyField::Blinn(m) = &field else {
+            unreachable!()
+        };
+        let share = BLINN_LEFT_OUT / m.atoms().len() as f64;
+        for (i, (s, a)) in local.surface.iter().zip(m.atoms()).enumerate() {
+            let s = s.expect("every Blinn atom is positive");
+            let reach = a.cut_off(1.0, share).radius_sq.sqrt();
+            assert!(s.radius < 0.5 * reach, "atom {i}: {} of {reach}", s.radius);
+        }
+        // The soft and POV-Ray fields' negative atoms have none.
+        for (name, field) in crowded_blobs().into_iter().skip(2) {
+            let root = RootFn::of(&field);
+            let none = root
+                .local
+                .as_ref()
+                .unwrap()
+                .surface
+                .iter()
+                .filter(|s| s.is_none())
+                .count();
+            assert_eq!(none, 10, "{name}");
         }
     }
 }

@@ -1473,12 +1473,27 @@ pub(crate) fn finite_mag(a: f64, b: f64) -> f64 {
     m(a).max(m(b))
 }
 
-impl TermSum<super::InversePower> {
+/// What [`crate::tight_balls`] asks of a GSE model's term sum: its unit and its shape's range
+/// in world distances.
+impl<S: TermShape<Param = ()>> TermSum<S> {
     /// The model's size d (every term's unit).
     pub(crate) fn size(&self) -> f64 {
         1.0 / self.inv_unit[0]
     }
 
+    /// The range of h over the world distances [lo, hi], rounded outward.
+    pub(crate) fn h_range(&self, lo: f64, hi: f64) -> Span {
+        let (lo, hi) = self.in_units(0, lo, hi);
+        self.shape.value_range((), lo, hi)
+    }
+
+    /// h at a world distance `u`, h(u / d) (not rounded outward).
+    pub(crate) fn h_at(&self, u: f64) -> f64 {
+        self.shape.at((), u * self.inv_unit[0]).0
+    }
+}
+
+impl TermSum<super::InversePower> {
     /// Term `i`'s first-order model about `c` over the box [lo, hi], which holds `c`: a
     /// gradient ĝ close to ∇f_i(c) (f_i = w_i h(|x − p_i|/d)), a bound M on the norm of f_i's
     /// Hessian over the box, and a bound e on |ĝ − ∇f_i(c)|. `None` where the box may hold
@@ -1619,12 +1634,6 @@ impl TermSum<super::InversePower> {
     /// h at a world distance `u`: h(u / d).
     pub(crate) fn h(&self, u: f64) -> f64 {
         self.shape.h(u * self.inv_unit[0])
-    }
-
-    /// The range of h over the world distances [lo, hi], rounded outward.
-    pub(crate) fn h_range(&self, lo: f64, hi: f64) -> Span {
-        let (lo, hi) = self.in_units(0, lo, hi);
-        self.shape.value_range((), lo, hi)
     }
 }
 

@@ -11,7 +11,6 @@
 //! [`super::trig`]), branch-free so that [`WL`](super::wide_lanes::WL) can run them in lanes.
 
 use super::shape::{Span, widen};
-use gse_interval::Interval;
 
 /// [lo, hi], lo ≤ hi; either may be infinite. Never NaN: an operation whose exact result is
 /// undefined somewhere (0 · ∞, ∞ − ∞, a divisor holding 0) gives the whole line.
@@ -184,8 +183,15 @@ impl W {
 const TRIG_MAX_ARG: f64 = super::trig::MAX_ARG;
 
 /// Below this width (below π, with room), sin and cos over an interval come from their values
-/// at its ends and the other function's signs there (see [`sin_cos`]).
+/// at its ends and the other function's signs there (see [`sin_cos_ends`]).
 const TRIG_ENDS_WIDTH: f64 = 3.0;
+
+/// Below this width (and at least [`TRIG_ENDS_WIDTH`]), the interval is cut at its midpoint
+/// into two halves each narrower than [`TRIG_ENDS_WIDTH`], and the ranges over the halves
+/// joined ([`sin_cos_halves`]). At this width or more both are [−1, 1]: an interval 5.9 wide
+/// misses at most 2π − 5.9 < 0.39 of the circle, where the exact range is already within
+/// 1 − cos 0.2 < 0.02 of [−1, 1].
+const TRIG_HALVES_WIDTH: f64 = 5.9;
 
 /// e^x over x (exp is increasing): the engine's proven exp ([`super::exp`]) at both ends.
 #[inline(always)]
@@ -197,8 +203,8 @@ pub fn exp(x: W) -> W {
 }
 
 /// sin and cos over [lo, hi] from their values at the ends, branch-free (so that lanes of it
-/// vectorise), and whether the interval needs [`sin_cos`]'s wide case instead. Beyond
-/// [`TRIG_MAX_ARG`] (or NaN) both are [−1, 1].
+/// vectorise), and whether the interval is too wide for it and needs [`sin_cos_halves`]
+/// instead. Beyond [`TRIG_MAX_ARG`] (or NaN) both are [−1, 1].
 ///
 /// For a width w < π: a function's interior extremum is where the other vanishes; a zero z of
 /// cos lies in the interval exactly when cos has no certain common sign at the ends (zeros of
@@ -212,16 +218,80 @@ pub fn exp(x: W) -> W {
 pub fn sin_cos_ends(lo: f64, hi: f64) -> (Span, Span, bool) {
     let in_range = lo.abs() <= TRIG_MAX_ARG && hi.abs() <= TRIG_MAX_ARG;
     let narrow = hi - lo < TRIG_ENDS_WIDTH;
-    // Out of range, the ends are taken at 0 (and the result dropped): no NaN or huge argument
-    // enters the vector code.
-    let (a, b) = (
-        if in_range { lo } else { 0.0 },
-        if in_range { hi } else { 0.0 },
-    );
-    let ((sa, ca), (sb, cb)) = (
+    let (a, b) = in_range_ends(lo, hi, in_range);
+    let (sin, cos) = ends_range(
         super::trig::sin_cos_bounds(a),
         super::trig::sin_cos_bounds(b),
     );
+    let keep = in_range && narrow;
+    (
+        full_unless(keep, sin),
+        full_unless(keep, cos),
+        in_range && !narrow,
+    )
+}
+
+/// sin and cos over an interval at least [`TRIG_ENDS_WIDTH`] wide, branch-free: below
+/// [`TRIG_HALVES_WIDTH`], the join of [`sin_cos_ends`]' ranges over the halves [lo, m] and
+/// [m, hi] (m is a rounded midpoint clamped into [lo, hi], so the halves cover the interval;
+/// each is narrower than 3 for w < 5.9, and one that is not is [−1, 1] by `sin_cos_ends`
+/// itself); from that width on, or beyond [`TRIG_MAX_ARG`], [−1, 1].
+#[inline(always)]
+pub fn sin_cos_halves(lo: f64, hi: f64) -> (Span, Span) {
+    let in_range = lo.abs() <= TRIG_MAX_ARG && hi.abs() <= TRIG_MAX_ARG;
+    let (a, b) = in_range_ends(lo, hi, in_range);
+    let m = 0.5 * a + 0.5 * b;
+    let m = if m < a {
+        a
+    } else if m > b {
+        b
+    } else {
+        m
+    };
+    let (fa, fm, fb) = (
+        super::trig::sin_cos_bounds(a),
+        super::trig::sin_cos_bounds(m),
+        super::trig::sin_cos_bounds(b),
+    );
+    let half = |x: f64, y: f64, fx, fy| {
+        let (s, c) = ends_range(fx, fy);
+        let narrow = y - x < TRIG_ENDS_WIDTH;
+        (full_unless(narrow, s), full_unless(narrow, c))
+    };
+    let ((s1, c1), (s2, c2)) = (half(a, m, fa, fm), half(m, b, fm, fb));
+    let join = |p: Span, q: Span| {
+        (
+            if p.0 < q.0 { p.0 } else { q.0 },
+            if p.1 > q.1 { p.1 } else { q.1 },
+        )
+    };
+    let keep = in_range && hi - lo < TRIG_HALVES_WIDTH;
+    (
+        full_unless(keep, join(s1, s2)),
+        full_unless(keep, join(c1, c2)),
+    )
+}
+
+/// The ends taken at 0 out of range (the result is then dropped), so that no NaN or huge
+/// argument enters the vector code.
+#[inline(always)]
+fn in_range_ends(lo: f64, hi: f64, in_range: bool) -> (f64, f64) {
+    (
+        if in_range { lo } else { 0.0 },
+        if in_range { hi } else { 0.0 },
+    )
+}
+
+/// `f` where `keep`, else [−1, 1].
+#[inline(always)]
+fn full_unless(keep: bool, f: Span) -> Span {
+    (if keep { f.0 } else { -1.0 }, if keep { f.1 } else { 1.0 })
+}
+
+/// sin and cos over an interval narrower than π from their bounds at its ends (see
+/// [`sin_cos_ends`]).
+#[inline(always)]
+fn ends_range((sa, ca): (Span, Span), (sb, cb): (Span, Span)) -> (Span, Span) {
     // f over the interval, with the extremum where `other` may vanish.
     let range = |fa: Span, fb: Span, oa: Span, ob: Span| {
         let lo = if fa.0 < fb.0 { fa.0 } else { fb.0 };
@@ -237,29 +307,19 @@ pub fn sin_cos_ends(lo: f64, hi: f64) -> (Span, Span, bool) {
             if !same_sign && up { 1.0 } else { hi },
         )
     };
-    let (sin, cos) = (range(sa, sb, ca, cb), range(ca, cb, sa, sb));
-    let keep = in_range && narrow;
-    let full = |f: Span| (if keep { f.0 } else { -1.0 }, if keep { f.1 } else { 1.0 });
-    (full(sin), full(cos), in_range && !narrow)
+    (range(sa, sb, ca, cb), range(ca, cb, sa, sb))
 }
 
 /// sin and cos over x: [`sin_cos_ends`], and for an interval at least [`TRIG_ENDS_WIDTH`] wide
-/// (within range) `gse_interval`'s sin and cos.
+/// [`sin_cos_halves`].
 #[inline(always)]
 pub fn sin_cos(x: W) -> (W, W) {
     let (sin, cos, wide) = sin_cos_ends(x.lo, x.hi);
     if wide {
-        return sin_cos_wide(x);
+        let (sin, cos) = sin_cos_halves(x.lo, x.hi);
+        return (W::of(sin), W::of(cos));
     }
     (W::of(sin), W::of(cos))
-}
-
-/// sin and cos over a wide interval, through `gse_interval`.
-#[cold]
-pub fn sin_cos_wide(x: W) -> (W, W) {
-    let iv = Interval::new(x.lo, x.hi).unwrap_or(Interval::ENTIRE);
-    let w = |y: Interval| W::new(y.lo(), y.hi());
-    (w(iv.sin()), w(iv.cos()))
 }
 
 #[cfg(test)]
@@ -275,6 +335,7 @@ impl W {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gse_interval::Interval;
 
     fn holds(w: W, i: Interval) -> bool {
         w.lo <= i.lo() && i.hi() <= w.hi
@@ -316,6 +377,7 @@ mod tests {
 #[cfg(test)]
 mod trig_tests {
     use super::*;
+    use gse_interval::Interval;
     use std::f64::consts::FRAC_PI_2;
 
     /// Intervals of every width `sin_cos` treats differently, centred at random and right at
@@ -323,7 +385,8 @@ mod trig_tests {
     fn cases() -> Vec<W> {
         let mut rng = crate::rng::SplitMix64::new(12);
         let widths = [
-            0.0, 1e-15, 1e-10, 1e-9, 2e-9, 1e-6, 0.01, 0.5, 1.5, 1.57, 1.58, 2.5, 2.99, 3.0, 7.0,
+            0.0, 1e-15, 1e-10, 1e-9, 2e-9, 1e-6, 0.01, 0.5, 1.5, 1.57, 1.58, 2.5, 2.99, 3.0, 3.5,
+            4.7, 5.5, 5.89, 5.9, 6.2, 7.0,
         ];
         let mut out = Vec::new();
         for _ in 0..3000 {
@@ -363,7 +426,7 @@ mod trig_tests {
         let sign = |j: i32| 1 - 2 * j.rem_euclid(2);
         for k in -30i32..=30 {
             let e = f64::from(k) * FRAC_PI_2;
-            for w in [1e-6, 0.3, 1.5, 2.9] {
+            for w in [1e-6, 0.3, 1.5, 2.9, 3.2, 4.5, 5.8] {
                 let (sin, cos) = sin_cos(W::new(e - 0.4 * w, e + 0.6 * w));
                 // cos(jπ) = (−1)^j; sin(jπ + π/2) = (−1)^j.
                 let (f, value) = if k % 2 == 0 {
@@ -375,6 +438,35 @@ mod trig_tests {
                     assert_eq!(f.hi, 1.0, "k = {k}, width {w}: {f:?}");
                 } else {
                     assert_eq!(f.lo, -1.0, "k = {k}, width {w}: {f:?}");
+                }
+            }
+        }
+    }
+
+    /// The halves' case is not [−1, 1] where the exact range is far from it: the lower bound
+    /// within a few ulps of the least end value, for intervals 3 to 5.9 wide around an
+    /// extremum of the other sign's function (so a dropped half, or [−1, 1] for every wide
+    /// interval, fails).
+    #[test]
+    fn a_wide_interval_keeps_the_exact_range() {
+        for k in -20i32..=20 {
+            // cos has its maximum at 2kπ: over [2kπ − h, 2kπ + h], cos ≥ cos h.
+            let e = f64::from(k) * 2.0 * std::f64::consts::PI;
+            for w in [3.0, 3.5, 4.4, 5.0, 5.85] {
+                let (lo, hi) = (e - 0.5 * w, e + 0.5 * w);
+                let (sin, cos) = sin_cos(W::new(lo, hi));
+                let least = lo.cos().min(hi.cos());
+                assert!(cos.hi == 1.0, "k = {k}, width {w}: {cos:?}");
+                assert!(
+                    cos.lo <= least && least - cos.lo < 1e-14,
+                    "k = {k}, width {w}: cos {cos:?}, least {least}"
+                );
+                // Wider than π, the interval holds both of sin's extrema, ±π/2 about 2kπ.
+                if w > std::f64::consts::PI {
+                    assert!(
+                        sin.lo == -1.0 && sin.hi == 1.0,
+                        "k = {k}, width {w}: {sin:?}"
+                    );
                 }
             }
         }

@@ -237,8 +237,8 @@ impl<const N: usize> WL<N> {
         )
     }
 
-    /// sin and cos over each lane ([`wide::sin_cos`]): the ends' case in lanes, and the rare
-    /// wide lane through the scalar wide case.
+    /// sin and cos over each lane ([`wide::sin_cos`]): the ends' case in lanes, and where a
+    /// lane is wider, the halves' case in lanes too.
     #[inline(always)]
     pub fn sin_cos(self) -> (Self, Self) {
         let (mut sin, mut cos) = (Self::splat(W::point(0.0)), Self::splat(W::point(0.0)));
@@ -251,11 +251,12 @@ impl<const N: usize> WL<N> {
         }
         if wide.contains(&true) {
             for l in 0..N {
-                if wide[l] {
-                    let (s, c) = wide::sin_cos_wide(self.lane(l));
-                    (sin.lo[l], sin.hi[l]) = (s.lo, s.hi);
-                    (cos.lo[l], cos.hi[l]) = (c.lo, c.hi);
-                }
+                let (s, c) = wide::sin_cos_halves(self.lo[l], self.hi[l]);
+                let w = wide[l];
+                sin.lo[l] = if w { s.0 } else { sin.lo[l] };
+                sin.hi[l] = if w { s.1 } else { sin.hi[l] };
+                cos.lo[l] = if w { c.0 } else { cos.lo[l] };
+                cos.hi[l] = if w { c.1 } else { cos.hi[l] };
             }
         }
         (sin, cos)
