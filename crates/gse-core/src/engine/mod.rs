@@ -403,6 +403,15 @@ impl RootFn {
         }
     }
 
+    /// How fast a bump's phase may turn along a ray, in radians per unit of distance
+    /// travelled (2π / λ for a ripple of wavelength λ); `None` without a bump.
+    pub fn phase_rate(&self) -> Option<f64> {
+        match &self.kind {
+            Kind::Gse(s) => s.phase_rate(),
+            _ => None,
+        }
+    }
+
     /// The field's feature size (see [`Field::feature_size`]).
     pub fn feature_size(&self) -> f64 {
         self.feature_size

@@ -320,11 +320,38 @@ impl IntervalSolver {
             Resolution::new(sized, ray, self.refine_tolerance),
         );
         let mut work = 0;
-        segments
-            .iter()
-            .find_map(|&s| self.isolate(field, whole, ray, s, res, &mut work, c))
+        // A bump's enclosures decide nothing over a phase range wider than a few radians:
+        // such a segment is searched in pieces narrower than that, front to back (they cover
+        // it, each starting where the one before ends, so the first root found is the first).
+        let piece = sized
+            .phase_rate()
+            .map(|rate| PIECE_PHASE / (rate * ray.dir.length()));
+        segments.iter().find_map(|&s| {
+            let pieces = piece.map_or(1.0, |p| (s.width() / p).ceil().clamp(1.0, MAX_PIECES));
+            // NaN (a zero or infinite width over a zero or infinite piece): one piece.
+            let pieces = if pieces >= 1.0 { pieces } else { 1.0 };
+            let n = pieces as usize;
+            let at = |j: usize| match j {
+                0 => s.lo(),
+                _ if j == n => s.hi(),
+                _ => s.lo() + s.width() * j as f64 / pieces,
+            };
+            (0..n).find_map(|k| {
+                let t = Interval::new(at(k), at(k + 1)).unwrap_or(s);
+                self.isolate(field, whole, ray, t, res, &mut work, c)
+            })
+        })
     }
 }
+
+/// The widest phase range a piece of a bumpy model's segment spans, in radians: wider, the
+/// ripple's sin and cos over a piece are [−1, 1] (beyond 5.9) and the top levels of its split
+/// decide nothing; narrower, the pieces in front of a hit cost more than the split saved.
+/// `fig5-bumps` at 256², instructions: none 1,084 M, 1.5 1,272 M, 2 1,083 M, 3 926 M, 4.5
+/// 881 M, 5 877 M, 8 910 M, 12 961 M, 20 1,011 M.
+const PIECE_PHASE: f64 = 5.0;
+/// The most pieces a segment is cut into (NaN or huge counts included).
+const MAX_PIECES: f64 = 64.0;
 
 impl Solver for IntervalSolver {
     fn find(
@@ -431,5 +458,48 @@ mod tests {
         assert_eq!((near.lo(), far.hi()), (0.0, 1e150));
         let (a, _) = split(Interval::new(1.0, 3.0).unwrap(), 1e-8);
         assert_eq!(a.hi(), 2.0);
+    }
+
+    /// A bumpy model's segments are searched in pieces (`PIECE_PHASE`), its reference root
+    /// function's whole: both find the same first hit on every ray of a fan through the blob,
+    /// and on a segment that ends just past that root (fails if the last piece is skipped or
+    /// the pieces are searched out of order).
+    #[test]
+    fn a_bumpy_model_searched_in_pieces_finds_the_first_root() {
+        let pts = vec![
+            GravityPoint::new(DVec3::ZERO, 1.0).unwrap(),
+            GravityPoint::new(DVec3::new(0.9, 0.2, 0.0), 1.0).unwrap(),
+        ];
+        let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
+        let ripple = BumpFn::Ripple(Ripple::new(0.3, 0.15, 0.0).unwrap());
+        let field = AnyField::Gse(GseModel::new(pts, 0.7, shape, ripple).unwrap());
+        let (fast, reference) = (RootFn::of(&field), RootFn::reference(&field));
+        assert!(fast.phase_rate().is_some() && reference.phase_rate().is_none());
+        let solver = IntervalSolver::new(1e-7, 1_000_000);
+        let mut hits = 0;
+        for i in 0..200 {
+            let y = -1.0 + 2.0 * f64::from(i) / 199.0;
+            let ray = Ray::new(DVec3::new(-3.0, y, 0.3), DVec3::new(1.0, -0.1 * y, 0.0));
+            let segments = [Interval::new(0.0, 8.0).unwrap()];
+            let mut c = Counters::default();
+            let a = solver.find(&fast, &ray, &segments, Query::First, &mut c);
+            let b = solver.find(&reference, &ray, &segments, Query::First, &mut c);
+            match (a, b) {
+                (Some(a), Some(b)) => {
+                    hits += 1;
+                    assert!((a.t - b.t).abs() < 1e-6, "ray {i}: {} against {}", a.t, b.t);
+                    // A segment ending just past the root: it lies in the last piece.
+                    let short = [Interval::new(0.0, b.t + 0.01).unwrap()];
+                    let a = solver.find(&fast, &ray, &short, Query::First, &mut c);
+                    assert!(
+                        a.is_some_and(|a| (a.t - b.t).abs() < 1e-6),
+                        "ray {i}: {a:?}"
+                    );
+                }
+                (None, None) => {}
+                _ => panic!("ray {i}: {a:?} against {b:?}"),
+            }
+        }
+        assert!(hits > 100, "{hits} hits");
     }
 }
