@@ -113,7 +113,7 @@ pub(crate) fn surface_balls<A: Atom>(
         rho,
         MAX_ROUNDS.min(PAIR_BUDGET / pairs.max(1)),
         |rho| tighten.propose(rho),
-        |next, old| tighten.confirm(next, old),
+        |i, next, old| tighten.proven(i, next, old),
     );
     reach
         .iter()
@@ -205,29 +205,13 @@ impl<A: Atom> Tighten<'_, A> {
         next
     }
 
-    /// Puts back the old radius of every atom whose proposal in `next` fails the check, until
-    /// every shrunk radius passes it; then `next` is valid.
-    fn confirm(&self, next: &mut [f64], old: &[f64]) {
-        loop {
-            let mut failed = false;
-            for i in 0..next.len() {
-                if next[i] >= old[i] {
-                    continue;
-                }
-                let r = Interval::point(next[i]);
-                let own =
-                    Interval::new(0.0, self.atoms[i].term(r * r).hi()).unwrap_or(Interval::ENTIRE);
-                let total = own + Interval::point(self.others(i, next, old[i]));
-                // A NaN bound proves nothing either.
-                let proven = total.hi() <= self.room;
-                if !proven {
-                    next[i] = old[i];
-                    failed = true;
-                }
-            }
-            if !failed {
-                return;
-            }
-        }
+    /// Whether atom i's shrinking from `old` to `next` (with every other radius at `next`) is
+    /// proven: U_i ≤ T.
+    fn proven(&self, i: usize, next: &[f64], old: &[f64]) -> bool {
+        let r = Interval::point(next[i]);
+        let own = Interval::new(0.0, self.atoms[i].term(r * r).hi()).unwrap_or(Interval::ENTIRE);
+        let total = own + Interval::point(self.others(i, next, old[i]));
+        // A NaN bound proves nothing either.
+        total.hi() <= self.room
     }
 }

@@ -185,7 +185,7 @@ pub(crate) fn tight_balls(g: &impl Radial, live: &[(DVec3, Weight)]) -> Vec<Ball
                     .map(|i| propose(g, live[i].1, lower[i], rho[i]))
                     .collect()
             },
-            |next, old| sums.confirm(next, old),
+            |i, next, old| sums.proven(i, next, old),
         );
     }
     live.iter()
@@ -195,14 +195,16 @@ pub(crate) fn tight_balls(g: &impl Radial, live: &[(DVec3, Weight)]) -> Vec<Ball
 }
 
 /// Valid radii `rho` shrunk by up to `rounds` rounds, each proposing radii (`propose`), then
-/// putting back the old radius wherever the proof fails (`confirm`, which leaves the radii
-/// valid), until no radius shrinks by more than [`SETTLED`] of itself. The blob families'
+/// putting back the old radius of every one whose shrinking the proof does not hold
+/// (`proven(i, next, old)`, for a radius i that shrank from `old` to `next`) — which only
+/// helps the others — until every shrunk radius passes, so that the radii stay valid; the
+/// rounds stop once no radius shrinks by more than [`SETTLED`] of itself. The blob families'
 /// surface balls (`blob_balls.rs`) take the same rounds.
 pub(crate) fn by_rounds(
     mut rho: Vec<f64>,
     rounds: usize,
     propose: impl Fn(&[f64]) -> Vec<f64>,
-    confirm: impl Fn(&mut [f64], &[f64]),
+    proven: impl Fn(usize, &[f64], &[f64]) -> bool,
 ) -> Vec<f64> {
     for _ in 0..rounds {
         let mut next = propose(&rho);
@@ -213,7 +215,21 @@ pub(crate) fn by_rounds(
         {
             break;
         }
-        confirm(&mut next, &rho);
+        loop {
+            let mut failed = false;
+            for i in 0..next.len() {
+                if next[i] >= rho[i] {
+                    continue;
+                }
+                if !proven(i, &next, &rho) {
+                    next[i] = rho[i];
+                    failed = true;
+                }
+            }
+            if !failed {
+                break;
+            }
+        }
         rho = next;
     }
     rho
@@ -282,27 +298,12 @@ impl<G: Radial> LowerSums<'_, G> {
             .collect()
     }
 
-    /// Puts back the old radius of every point whose proposal `next` fails the check, until
-    /// every shrunk radius passes it; then `next` is valid.
-    fn confirm(&self, next: &mut [f64], old: &[f64]) {
-        loop {
-            let mut failed = false;
-            for i in 0..next.len() {
-                if next[i] >= old[i] {
-                    continue;
-                }
-                let near = self.weights[i].times(self.g.h_range(next[i], old[i]).0);
-                let near = near - 2.0 * U * near.abs();
-                let total = near + self.one(i, next, old[i]);
-                let proven = total - 4.0 * U * total.abs() > 0.0;
-                if !proven {
-                    next[i] = old[i];
-                    failed = true;
-                }
-            }
-            if !failed {
-                return;
-            }
-        }
+    /// Whether point i's shrinking from `old` to `next` (with every other radius at `next`)
+    /// is proven: N_i + L_i > 0.
+    fn proven(&self, i: usize, next: &[f64], old: &[f64]) -> bool {
+        let near = self.weights[i].times(self.g.h_range(next[i], old[i]).0);
+        let near = near - 2.0 * U * near.abs();
+        let total = near + self.one(i, next, old[i]);
+        total - 4.0 * U * total.abs() > 0.0
     }
 }
