@@ -364,8 +364,7 @@ impl GseSum {
     /// The ripple's phase rate per unit of world distance, ω / d (a term's distance changes
     /// by at most the distance travelled); `None` without a ripple.
     pub fn phase_rate(&self) -> Option<f64> {
-        let d = self.points.size_of_unit();
-        self.ripple.map(|r| r.omega.abs() / d)
+        self.ripple.map(|r| r.omega.abs() / self.points.size())
     }
 
     /// How many gravity points.

@@ -1473,13 +1473,6 @@ pub(crate) fn finite_mag(a: f64, b: f64) -> f64 {
     m(a).max(m(b))
 }
 
-impl<S: TermShape> TermSum<S> {
-    /// The first term's unit (every GSE term's is the model's size d).
-    pub(crate) fn size_of_unit(&self) -> f64 {
-        self.inv_unit.first().map_or(1.0, |i| 1.0 / i)
-    }
-}
-
 /// What [`crate::tight_balls`] asks of a GSE model's term sum: its unit and its shape's range
 /// in world distances.
 impl<S: TermShape<Param = ()>> TermSum<S> {
