@@ -377,16 +377,19 @@ impl GseSum {
         self.points.is_empty()
     }
 
-    /// f(r) and f'(r) at a point.
+    /// f(r) and f'(r) at a point, by the engine's exp ([`super::exp::exp`], within 5u; the
+    /// plain values need no bound, but its fused multiply-adds are a few times cheaper than
+    /// libm's exp where this is compiled for them, `simd.rs`).
+    #[inline(always)]
     fn f_at(&self, r: f64) -> (f64, f64) {
         match self.part {
             Part::Exponential(a) => {
-                let f = (a * r).exp();
+                let f = super::exp::exp(a * r);
                 (f, a * f)
             }
             Part::Gaussian(sigma) => {
                 let q = r / sigma;
-                let f = (-q * q).exp();
+                let f = super::exp::exp(-q * q);
                 (f, -2.0 * q / sigma * f)
             }
             _ => (1.0, 0.0),
@@ -413,10 +416,17 @@ impl GseSum {
         }
     }
 
-    /// g(s), g'(s) at a point.
+    /// g(s), g'(s) at a point: sin and cos by the engine's [`super::trig::sin_cos`] (within
+    /// 5u up to its largest argument, libm's beyond), as [`GseSum::f_at`] takes its exp.
+    #[inline(always)]
     fn g_at(r: Ripple, s: f64) -> (f64, f64) {
         let p = r.omega * s + r.theta;
-        (r.a * p.sin(), r.a * r.omega * p.cos())
+        let (sin, cos) = if p.abs() <= super::trig::MAX_ARG {
+            super::trig::sin_cos(p)
+        } else {
+            (p.sin(), p.cos())
+        };
+        (r.a * sin, r.a * r.omega * cos)
     }
 
     /// g, g' over a range of s.
@@ -456,6 +466,7 @@ impl GseSum {
     }
 
     /// The factor D(δ) every term's T_δ shares (see [`GseSum::partials`]) at a point.
+    #[inline(always)]
     fn delta_factor(&self, delta: f64) -> f64 {
         match self.factor_at(delta) {
             Some((_, dc)) => dc,
@@ -465,6 +476,7 @@ impl GseSum {
 
     /// The bump factor c(δ), c'(δ) at a point (`None`: c = 1): the same for every term, so
     /// computed once.
+    #[inline(always)]
     fn factor_at(&self, delta: f64) -> Option<(f64, f64)> {
         match &self.part {
             Part::InversePower(_, k) => {
@@ -501,6 +513,7 @@ impl GseSum {
     }
 
     /// The shape part P, P_s, P_δ at a point.
+    #[inline(always)]
     fn part_at(&self, s: f64, delta: f64) -> Partials<f64> {
         match &self.part {
             Part::InversePower(shape, _) => {
@@ -622,15 +635,49 @@ impl GseSum {
     /// A term's T, T_s, T_δ over s × δ, what the terms share over δ given.
     #[inline(always)]
     fn term_range<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> Partials<R> {
+        if let (None, Some(rp)) = (sh.c, self.ripple) {
+            return self.ratio_ripple_range(phi, s, sh, rp);
+        }
         let p = self.part_range(s, sh);
         let g = self.ripple.map(|rp| Self::g_range(rp, s));
         Self::partials(phi, s, p, sh.c.map(R::splat), g)
+    }
+
+    /// [`GseSum::term_range`] for a ratio family with a ripple (c = 1), where every part of
+    /// T has the factor s − 1: T = (s − 1)·Y, Y = φ f + g, and T_s = (s − 1)·Y_s + Y,
+    /// Y_s = φ f'/δ + g', each one product by s − 1 — by subdistributivity
+    /// (x(y + z) ⊆ xy + xz) no wider than φ P + B, with P and B each a product by s − 1, and
+    /// one product fewer. T_δ·δ² = −φ f'(r)(s − 1) s as in [`GseSum::part_range`].
+    #[inline(always)]
+    fn ratio_ripple_range<R: Range>(
+        &self,
+        phi: R::Factor,
+        s: R,
+        sh: &Shared,
+        rp: Ripple,
+    ) -> Partials<R> {
+        // s ≥ 0 (a distance), 1/δ ≥ 0 and f ≥ 0: products with them take two corners.
+        let inv = R::splat(sh.inv);
+        let r = s.mul_nonneg(inv).clamp(0.0, 1.0);
+        let (f, df) = self.f_range(r);
+        let (g, dg) = Self::g_range(rp, s);
+        let sm1 = s.add_f(-1.0);
+        let y = f.scale(phi) + g;
+        let ys = df.mul_nonneg(inv).scale(phi) + dg;
+        let td = (df * sm1).mul_nonneg(s).neg().scale(phi);
+        (sm1 * y, sm1 * ys + y, td)
     }
 
     /// A term's T alone over s × δ (point values): [`GseSum::term_range`]'s T by the same
     /// operations, without the partials (held to its bits by the tests).
     #[inline(always)]
     fn term_value<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> R {
+        if let (None, Some(rp)) = (sh.c, self.ripple) {
+            // As `ratio_ripple_range`'s T.
+            let r = s.mul_nonneg(R::splat(sh.inv)).clamp(0.0, 1.0);
+            let y = self.f_range(r).0.scale(phi) + Self::g_range(rp, s).0;
+            return s.add_f(-1.0) * y;
+        }
         let p = match &self.part {
             Part::InversePower(shape, _) => s.inverse_power_value(shape),
             _ => {
@@ -660,6 +707,7 @@ impl GseSum {
     }
 
     /// The sum's value and its gradient factors at `x`: (S, Σ T_s ∇s_i + T_δ ∇δ).
+    #[inline(always)]
     fn at(&self, x: DVec3) -> (f64, DVec3) {
         let n = self.points.len();
         // Two passes over the points (d_max first), so that nothing is allocated.
@@ -686,17 +734,20 @@ impl GseSum {
     }
 
     /// The sum and its derivative at `t` along `ray` (plain f64).
+    #[inline(always)]
     pub fn value_along(&self, ray: &Ray, t: f64) -> (f64, f64) {
         let (v, g) = self.at(ray.at(t));
         (v, g.dot(ray.dir))
     }
 
     /// The sum at `x` (plain f64).
+    #[inline(always)]
     pub fn value(&self, x: DVec3) -> f64 {
         self.at(x).0
     }
 
     /// The sum's gradient at `x`; non-finite components (only at a gravity point) are 0.
+    #[inline(always)]
     pub fn gradient(&self, x: DVec3) -> DVec3 {
         let g = self.at(x).1;
         DVec3::select(g.is_finite_mask(), g, DVec3::ZERO)
@@ -767,16 +818,24 @@ fn recip_nonneg(delta: W) -> W {
     W::new(lo, hi)
 }
 
+/// x^k for x ⊆ [0, +∞] and k ≥ 1, by squaring (products of ranges ≥ 0 take two corners,
+/// [`W::mul_nonneg`], the same bits as four): no square beyond the highest bit of k, and no
+/// product by 1 at the lowest.
 fn powi(x: W, k: i32) -> W {
-    let (mut acc, mut base, mut e) = (W::point(1.0), x, k);
-    while e > 0 {
+    if k <= 0 {
+        return W::point(1.0);
+    }
+    let (mut acc, mut base, mut e) = (None::<W>, x, k);
+    loop {
         if e & 1 == 1 {
-            acc = acc.mul(base);
+            acc = Some(acc.map_or(base, |a| a.mul_nonneg(base)));
+        }
+        e >>= 1;
+        if e == 0 {
+            return acc.unwrap_or(W::point(1.0));
         }
         base = base.sqr();
-        e >>= 1;
     }
-    acc
 }
 
 /// δ = max_i s_i over the segment and its slope range (see the module docs), over every lane

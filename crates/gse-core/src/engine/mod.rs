@@ -449,7 +449,10 @@ impl RootFn {
                 #[inline(always)]
                 || s.value_along(ray, t),
             ),
-            Kind::Gse(s) => s.value_along(ray, t),
+            Kind::Gse(s) => simd::widest(
+                #[inline(always)]
+                || s.value_along(ray, t),
+            ),
             Kind::Field(f) | Kind::Reference(f) => f.value_along(ray, t),
         )
     }
@@ -492,8 +495,18 @@ impl RootFn {
 
     /// S at `x`: F's sign, for pictures that need only that.
     pub fn value(&self, x: DVec3) -> f64 {
+        if let Kind::Blinn(s) = &self.kind {
+            // As for the gradient.
+            return simd::widest(
+                #[inline(always)]
+                || s.value(x),
+            );
+        }
         on_term_sum!(&self.kind, s => s.value(x),
-            Kind::Gse(s) => s.value(x),
+            Kind::Gse(s) => simd::widest(
+                #[inline(always)]
+                || s.value(x),
+            ),
             Kind::Field(f) | Kind::Reference(f) => f.value(x),
         )
     }
@@ -511,12 +524,27 @@ impl RootFn {
             match &self.kind {
                 Kind::Wyvill(s) => return s.gradient_of(x, near),
                 Kind::PovBlob(s) => return s.gradient_of(x, near),
-                Kind::Blinn(s) => return s.gradient_of(x, near),
+                Kind::Blinn(s) => {
+                    return simd::widest(
+                        #[inline(always)]
+                        || s.gradient_of(x, near),
+                    );
+                }
                 _ => {}
             }
         }
+        if let Kind::Blinn(s) = &self.kind {
+            // Its exps are the engine's, whose fused multiply-adds want the vector copy.
+            return simd::widest(
+                #[inline(always)]
+                || s.gradient(x),
+            );
+        }
         on_term_sum!(&self.kind, s => s.gradient(x),
-            Kind::Gse(s) => s.gradient(x),
+            Kind::Gse(s) => simd::widest(
+                #[inline(always)]
+                || s.gradient(x),
+            ),
             Kind::Field(f) | Kind::Reference(f) => f.gradient(x),
         )
     }

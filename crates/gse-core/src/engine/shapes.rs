@@ -524,9 +524,12 @@ impl TermShape for BlinnTerm {
     type Param = f64;
     const ARG: Arg = Arg::SquaredDistance;
 
+    /// By the engine's exp ([`super::exp::exp`], within 5u: a plain value needs no bound,
+    /// and its fused multiply-adds are a few times cheaper than libm's exp where this is
+    /// compiled for them, `simd.rs`).
     #[inline(always)]
     fn at(&self, p: f64, s: f64) -> (f64, f64) {
-        let e = Self::exponent(p, s).exp();
+        let e = super::exp::exp(Self::exponent(p, s));
         (e, p * e)
     }
 
@@ -556,7 +559,7 @@ impl TermShape for BlinnTerm {
     #[inline(always)]
     fn complement_at(&self, p: f64, s: f64) -> (f64, f64) {
         let x = Self::exponent(p, s);
-        (-x.exp_m1(), -p * x.exp())
+        (-x.exp_m1(), -p * super::exp::exp(x))
     }
 
     #[inline(always)]
