@@ -338,6 +338,15 @@ impl IntervalSolver {
             };
             (0..n).find_map(|k| {
                 let t = Interval::new(at(k), at(k + 1)).unwrap_or(s);
+                // A bumpy segment from the ray's origin (a shadow ray's, which starts on the
+                // surface, where F is about 0): its first piece is never decided whole, so it
+                // is searched as its two halves without the enclosure of the whole.
+                if k == 0 && t.lo() == 0.0 && piece.is_some() {
+                    let (near, far) = t.bisect();
+                    return self
+                        .isolate(field, whole, ray, near, res, &mut work, c)
+                        .or_else(|| self.isolate(field, whole, ray, far, res, &mut work, c));
+                }
                 self.isolate(field, whole, ray, t, res, &mut work, c)
             })
         })
@@ -462,8 +471,9 @@ mod tests {
 
     /// A bumpy model's segments are searched in pieces (`PIECE_PHASE`), its reference root
     /// function's whole: both find the same first hit on every ray of a fan through the blob,
-    /// and on a segment that ends just past that root (fails if the last piece is skipped or
-    /// the pieces are searched out of order).
+    /// on a segment that ends just past that root (fails if the last piece is skipped or the
+    /// pieces are searched out of order), and from just in front of it, where the first piece
+    /// is searched in halves.
     #[test]
     fn a_bumpy_model_searched_in_pieces_finds_the_first_root() {
         let pts = vec![
@@ -476,7 +486,7 @@ mod tests {
         let (fast, reference) = (RootFn::of(&field), RootFn::reference(&field));
         assert!(fast.phase_rate().is_some() && reference.phase_rate().is_none());
         let solver = IntervalSolver::new(1e-7, 1_000_000);
-        let mut hits = 0;
+        let (mut hits, mut near_half, mut far_half) = (0, 0, 0);
         for i in 0..200 {
             let y = -1.0 + 2.0 * f64::from(i) / 199.0;
             let ray = Ray::new(DVec3::new(-3.0, y, 0.3), DVec3::new(1.0, -0.1 * y, 0.0));
@@ -495,11 +505,30 @@ mod tests {
                         a.is_some_and(|a| (a.t - b.t).abs() < 1e-6),
                         "ray {i}: {a:?}"
                     );
+                    // From just in front of the root, as a shadow ray starts: the root in the
+                    // first piece's near half or its far one (fails if either is skipped or
+                    // they are searched out of order).
+                    for lead in [0.01, 0.03, 0.05, 0.07, 0.09, 0.11] {
+                        let from = Ray::new(ray.at(b.t - lead), ray.dir);
+                        let span = [Interval::new(0.0, lead + 0.3).unwrap()];
+                        let a = solver.find(&fast, &from, &span, Query::First, &mut c);
+                        let r = solver.find(&reference, &from, &span, Query::First, &mut c);
+                        let (Some(a), Some(r)) = (a, r) else {
+                            panic!("ray {i} from {lead} before: {a:?} against {r:?}")
+                        };
+                        assert!(
+                            (a.t - r.t).abs() < 1e-6,
+                            "ray {i}, {lead}: {a:?} against {r:?}"
+                        );
+                        near_half += usize::from(r.t < 0.05);
+                        far_half += usize::from(r.t > 0.07 && r.t < 0.11);
+                    }
                 }
                 (None, None) => {}
                 _ => panic!("ray {i}: {a:?} against {b:?}"),
             }
         }
         assert!(hits > 100, "{hits} hits");
+        assert!(near_half > 100 && far_half > 100, "{near_half}, {far_half}");
     }
 }
