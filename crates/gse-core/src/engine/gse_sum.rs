@@ -320,6 +320,10 @@ struct Shared {
 /// The term's value and partials (T, T_s, T_δ).
 type Partials<N> = (N, N, N);
 
+/// What [`GseSum::term_first`] leaves for [`GseSum::term_rest`]: the factors the partials are
+/// made of (which ones depends on the family; see there).
+type Later<N> = [N; 5];
+
 impl GseSum {
     /// The sum of `m`, or `None` when the engine has no shape for it (non-integer k with a
     /// bump).
@@ -432,8 +436,7 @@ impl GseSum {
     /// g, g' over a range of s.
     #[inline(always)]
     fn g_range<R: Range>(r: Ripple, s: R) -> (R, R) {
-        let p = s.mul_f(r.omega).add_f(r.theta);
-        let (sin, cos) = p.grow(8.0 * U, r.theta.abs()).sin_cos();
+        let (sin, cos) = Self::phase_sin_cos(r, s);
         (sin.mul_f(r.a), cos.mul_f(r.a).mul_f(r.omega))
     }
 
@@ -530,29 +533,6 @@ impl GseSum {
         }
     }
 
-    /// The same over ranges (quotients by δ as products with the shared 1/δ).
-    #[inline(always)]
-    fn part_range<R: Range>(&self, s: R, sh: &Shared) -> Partials<R> {
-        match &self.part {
-            Part::InversePower(shape, _) => {
-                let (h, dh) = s.inverse_power(shape);
-                (h, dh, R::cst(0.0))
-            }
-            _ => {
-                // s ≥ 0 (a distance), 1/δ ≥ 0 and f ≥ 0: products with them take two corners.
-                let inv = R::splat(sh.inv);
-                let r = s.mul_nonneg(inv).clamp(0.0, 1.0);
-                let (f, df) = self.f_range(r);
-                let sm1 = s.add_f(-1.0);
-                let dfs = df * sm1;
-                let ps = dfs.mul_nonneg(inv) + f;
-                // P_δ·δ² (see `partials`): negated exactly.
-                let pd = dfs.mul_nonneg(s).neg();
-                (sm1.mul_nonneg(f), ps, pd)
-            }
-        }
-    }
-
     /// Encloses the sum and its derivative over the segment `t` of `ray`, narrowed by point
     /// values (the midpoint's, and on a monotone segment the ends') only where a root search
     /// needs them.
@@ -565,6 +545,19 @@ impl GseSum {
     /// model of more than four points, on every CPU (see `simd.rs`).
     #[inline(always)]
     pub(super) fn enclose_in<const N: usize>(&self, ray: &Ray, t: Interval) -> Enclosure {
+        self.enclose_with::<N>(ray, t, false)
+    }
+
+    /// [`GseSum::enclose_in`] for a root search, which needs S' only where S's enclosure
+    /// holds 0: the same enclosure, except that where S's excludes 0, S''s may be the whole
+    /// line ([`GseSum::natural_stopping`]).
+    #[inline(always)]
+    pub(super) fn search_enclose_in<const N: usize>(&self, ray: &Ray, t: Interval) -> Enclosure {
+        self.enclose_with::<N>(ray, t, true)
+    }
+
+    #[inline(always)]
+    fn enclose_with<const N: usize>(&self, ray: &Ray, t: Interval, search: bool) -> Enclosure {
         thread_local! {
             static ARGS: Cell<(Vec<ArgLanes>, Vec<EndLanes>)> =
                 const { Cell::new((Vec::new(), Vec::new())) };
@@ -573,7 +566,11 @@ impl GseSum {
         // Taken out and put back, so that the loops inline into vector code (`super::simd`).
         let (mut args, mut ends) = ARGS.take();
         self.points.segment_args_ends(&seg, &mut args, &mut ends);
-        let natural = self.natural::<N>(&args, &ends);
+        let natural = if search {
+            self.natural_stopping::<N>(&args, &ends)
+        } else {
+            self.natural::<N>(&args, &ends)
+        };
         ARGS.set((args, ends));
         tighten(self, ray, t, natural)
     }
@@ -581,11 +578,7 @@ impl GseSum {
     /// The natural enclosure from every term's argument range, N terms at a time (N / LANES
     /// chunks of the argument ranges side by side; past the end the last chunk again, whose
     /// lanes count for nothing) into as many running sums (their order is free: the rounding
-    /// bound holds for any order).
-    ///
-    /// S' = Σ T_s,i s_i' + (Σ T_δ,i) δ': the δ-partials are summed before their one product
-    /// with δ' (each is exact for every t, so the regrouping is too, and it does not multiply
-    /// each term's range by δ''s separately).
+    /// bound holds for any order), combined by [`GseSum::finish`].
     #[inline(always)]
     fn natural<const N: usize>(&self, args: &[ArgLanes], ends: &[EndLanes]) -> Enclosure {
         let n = self.points.len();
@@ -596,27 +589,78 @@ impl GseSum {
             LaneAcc::<N>::default(),
             LaneAcc::<N>::default(),
         );
-        let per = N / LANES;
-        for k in 0..args.len().div_ceil(per) {
-            // Chunks k·per.. side by side, the last one repeated past the end.
-            let side = |part: &dyn Fn(usize) -> Lanes| -> [f64; N] {
-                let mut out = [0.0; N];
-                for c in 0..per {
-                    let chunk = (k * per + c).min(args.len() - 1);
-                    out[c * LANES..(c + 1) * LANES].copy_from_slice(&part(chunk));
-                }
-                out
-            };
-            let s = WL::new(side(&|c| args[c].lo), side(&|c| args[c].hi));
-            let phi = side(&|c| self.points.weight_lanes(c));
+        for k in 0..args.len().div_ceil(N / LANES) {
+            let s = WL::new(side(args, k, |c| args[c].lo), side(args, k, |c| args[c].hi));
+            let phi = side(args, k, |c| self.points.weight_lanes(c));
             let (v, ts, td) = self.term_range(phi, s, &sh);
-            let ds = ts * WL::new(side(&|c| args[c].slope_lo), side(&|c| args[c].slope_hi));
+            let ds = ts * slope_lanes(args, k);
             // The padding lanes count for nothing.
             let live = n - k * N;
             f.add_lanes(&v.lo, &v.hi, live);
             df.add_lanes(&ds.lo, &ds.hi, live);
             dd.add_lanes(&td.lo, &td.hi, live);
         }
+        self.finish(f, df, dd, &sh, ddelta)
+    }
+
+    /// [`GseSum::natural`] for a root search ([`GseSum::search_enclose_in`]) of a model of at
+    /// most [`LATER_CHUNKS`] chunks: every term's T first ([`GseSum::term_first`]), keeping
+    /// what its partials need; where S's enclosure then excludes 0 it is returned with S'
+    /// the whole line (a root search asks no more), else the partials follow from what was
+    /// kept ([`GseSum::term_rest`]). The same operations on the same ranges in the same
+    /// order as [`GseSum::natural`], so the same bits.
+    #[inline(always)]
+    fn natural_stopping<const N: usize>(&self, args: &[ArgLanes], ends: &[EndLanes]) -> Enclosure {
+        let n = self.points.len();
+        let chunks = args.len().div_ceil(N / LANES);
+        if chunks > LATER_CHUNKS || self.ripple.is_none() {
+            return self.natural::<N>(args, ends);
+        }
+        let sh = self.shared(max_value(args));
+        let zero = WL::new([0.0; N], [0.0; N]);
+        let mut kept = [(zero, [0.0; N], [zero; 5]); LATER_CHUNKS];
+        let mut f = LaneAcc::<N>::default();
+        for k in 0..chunks {
+            let s = WL::new(side(args, k, |c| args[c].lo), side(args, k, |c| args[c].hi));
+            let phi = side(args, k, |c| self.points.weight_lanes(c));
+            let (v, later) = self.term_first(phi, s, &sh);
+            f.add_lanes(&v.lo, &v.hi, n - k * N);
+            kept[k] = (s, phi, later);
+        }
+        let whole = f.total().interval(n);
+        if !whole.is_empty() && !whole.contains(0.0) {
+            return Enclosure {
+                f: whole,
+                df: Interval::ENTIRE,
+                ends: None,
+            };
+        }
+        let ddelta = max_distance(args, ends).1;
+        let (mut df, mut dd) = (LaneAcc::<N>::default(), LaneAcc::<N>::default());
+        for (k, &(s, phi, later)) in kept[..chunks].iter().enumerate() {
+            let (ts, td) = self.term_rest(phi, s, &sh, later);
+            let ds = ts * slope_lanes(args, k);
+            df.add_lanes(&ds.lo, &ds.hi, n - k * N);
+            dd.add_lanes(&td.lo, &td.hi, n - k * N);
+        }
+        self.finish(f, df, dd, &sh, ddelta)
+    }
+
+    /// The enclosure from the running sums of T, T_s·s' and T_δ / D(δ).
+    ///
+    /// S' = Σ T_s,i s_i' + (Σ T_δ,i) δ': the δ-partials are summed before their one product
+    /// with δ' (each is exact for every t, so the regrouping is too, and it does not multiply
+    /// each term's range by δ''s separately).
+    #[inline(always)]
+    fn finish<const N: usize>(
+        &self,
+        f: LaneAcc<N>,
+        df: LaneAcc<N>,
+        dd: LaneAcc<N>,
+        sh: &Shared,
+        ddelta: W,
+    ) -> Enclosure {
+        let n = self.points.len();
         let (f, mut df, dd) = (f.total(), df.total(), dd.total().interval(n));
         // Σ T_δ = D(δ)·Σ u_i (see `partials`).
         df.add(
@@ -632,40 +676,106 @@ impl GseSum {
         }
     }
 
-    /// A term's T, T_s, T_δ over s × δ, what the terms share over δ given.
+    /// A term's T, T_s, T_δ over s × δ, what the terms share over δ given:
+    /// [`GseSum::term_first`] and then [`GseSum::term_rest`].
     #[inline(always)]
     fn term_range<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> Partials<R> {
-        if let (None, Some(rp)) = (sh.c, self.ripple) {
-            return self.ratio_ripple_range(phi, s, sh, rp);
-        }
-        let p = self.part_range(s, sh);
-        let g = self.ripple.map(|rp| Self::g_range(rp, s));
-        Self::partials(phi, s, p, sh.c.map(R::splat), g)
+        let (t, later) = self.term_first(phi, s, sh);
+        let (ts, td) = self.term_rest(phi, s, sh, later);
+        (t, ts, td)
     }
 
-    /// [`GseSum::term_range`] for a ratio family with a ripple (c = 1), where every part of
-    /// T has the factor s − 1: T = (s − 1)·Y, Y = φ f + g, and T_s = (s − 1)·Y_s + Y,
-    /// Y_s = φ f'/δ + g', each one product by s − 1 — by subdistributivity
-    /// (x(y + z) ⊆ xy + xz) no wider than φ P + B, with P and B each a product by s − 1, and
-    /// one product fewer. T_δ·δ² = −φ f'(r)(s − 1) s as in [`GseSum::part_range`].
+    /// A term's T over s × δ, and the factors its partials are made of ([`GseSum::term_rest`]),
+    /// so that a search can stop at S where that decides ([`GseSum::search_enclose_in`]). Each
+    /// factor's range is exact from its monotonicity (the module docs); they combine as:
+    /// - a ratio family (c = 1): P = f(r)(s − 1), P_s = f'(r)(s − 1)/δ + f, P_δ·δ² =
+    ///   −f'(r)(s − 1)s (see [`GseSum::partials`]); with a ripple every part of T has the factor
+    ///   s − 1: T = (s − 1)·Y, Y = φ f + g, and T_s = (s − 1)·Y_s + Y, Y_s = φ f'/δ + g', each
+    ///   one product by s − 1 — by subdistributivity (x(y + z) ⊆ xy + xz) no wider than
+    ///   φ P + B with P and B each a product by s − 1, and one product fewer;
+    /// - `inverse-power` (c = δ^-k ≥ 0): T = φ h + c B, T_s = φ h' + c B_s, T_δ / c'(δ) = B,
+    ///   with B = g (s − 1), B_s = g'(s − 1) + g.
     #[inline(always)]
-    fn ratio_ripple_range<R: Range>(
-        &self,
-        phi: R::Factor,
-        s: R,
-        sh: &Shared,
-        rp: Ripple,
-    ) -> Partials<R> {
-        // s ≥ 0 (a distance), 1/δ ≥ 0 and f ≥ 0: products with them take two corners.
-        let inv = R::splat(sh.inv);
-        let r = s.mul_nonneg(inv).clamp(0.0, 1.0);
-        let (f, df) = self.f_range(r);
-        let (g, dg) = Self::g_range(rp, s);
-        let sm1 = s.add_f(-1.0);
-        let y = f.scale(phi) + g;
-        let ys = df.mul_nonneg(inv).scale(phi) + dg;
-        let td = (df * sm1).mul_nonneg(s).neg().scale(phi);
-        (sm1 * y, sm1 * ys + y, td)
+    fn term_first<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> (R, Later<R>) {
+        let zero = R::cst(0.0);
+        match (&self.part, sh.c) {
+            (Part::InversePower(shape, _), Some(c)) => {
+                let (h, dh) = s.inverse_power(shape);
+                let t = h.scale(phi);
+                match self.ripple {
+                    Some(rp) => {
+                        let (sin, cos) = Self::phase_sin_cos(rp, s);
+                        let g = sin.mul_f(rp.a);
+                        let sm1 = s - R::cst(1.0);
+                        let b = g * sm1;
+                        let later = [dh, cos, sm1, g, b];
+                        (t + b.mul_nonneg(R::splat(c)), later)
+                    }
+                    None => (t, [dh, zero, zero, zero, zero]),
+                }
+            }
+            _ => {
+                // s ≥ 0 (a distance), 1/δ ≥ 0 and f ≥ 0: products with them take two corners.
+                let r = s.mul_nonneg(R::splat(sh.inv)).clamp(0.0, 1.0);
+                let (f, df) = self.f_range(r);
+                let sm1 = s.add_f(-1.0);
+                match self.ripple {
+                    Some(rp) => {
+                        let (sin, cos) = Self::phase_sin_cos(rp, s);
+                        let y = f.scale(phi) + sin.mul_f(rp.a);
+                        (sm1 * y, [df, cos, sm1, y, zero])
+                    }
+                    None => (sm1.mul_nonneg(f).scale(phi), [df, f, sm1, zero, zero]),
+                }
+            }
+        }
+    }
+
+    /// A term's T_s and T_δ / D(δ) from what [`GseSum::term_first`] left.
+    #[inline(always)]
+    fn term_rest<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared, l: Later<R>) -> (R, R) {
+        match (&self.part, sh.c) {
+            (Part::InversePower(..), Some(c)) => {
+                let [dh, cos, sm1, g, b] = l;
+                let ts = dh.scale(phi);
+                match self.ripple {
+                    Some(rp) => {
+                        let dg = cos.mul_f(rp.a).mul_f(rp.omega);
+                        let bs = dg * sm1 + g;
+                        // P_δ = 0 here: T_δ / c'(δ) = B.
+                        (ts + bs.mul_nonneg(R::splat(c)), b)
+                    }
+                    None => (ts, R::cst(0.0).scale(phi)),
+                }
+            }
+            _ => {
+                let inv = R::splat(sh.inv);
+                match self.ripple {
+                    Some(rp) => {
+                        let [df, cos, sm1, y, _] = l;
+                        let dg = cos.mul_f(rp.a).mul_f(rp.omega);
+                        let ys = df.mul_nonneg(inv).scale(phi) + dg;
+                        let td = (df * sm1).mul_nonneg(s).neg().scale(phi);
+                        (sm1 * ys + y, td)
+                    }
+                    None => {
+                        let [df, f, sm1, _, _] = l;
+                        let dfs = df * sm1;
+                        let ps = dfs.mul_nonneg(inv) + f;
+                        // P_δ·δ² (see `partials`): negated exactly.
+                        let pd = dfs.mul_nonneg(s).neg();
+                        (ps.scale(phi), pd.scale(phi))
+                    }
+                }
+            }
+        }
+    }
+
+    /// The ripple's phase range over s, and its sin and cos.
+    #[inline(always)]
+    fn phase_sin_cos<R: Range>(r: Ripple, s: R) -> (R, R) {
+        let p = s.mul_f(r.omega).add_f(r.theta);
+        p.grow(8.0 * U, r.theta.abs()).sin_cos()
     }
 
     /// A term's T alone over s × δ (point values): [`GseSum::term_range`]'s T by the same
@@ -673,7 +783,7 @@ impl GseSum {
     #[inline(always)]
     fn term_value<R: Range>(&self, phi: R::Factor, s: R, sh: &Shared) -> R {
         if let (None, Some(rp)) = (sh.c, self.ripple) {
-            // As `ratio_ripple_range`'s T.
+            // As `term_first`'s T.
             let r = s.mul_nonneg(R::splat(sh.inv)).clamp(0.0, 1.0);
             let y = self.f_range(r).0.scale(phi) + Self::g_range(rp, s).0;
             return s.add_f(-1.0) * y;
@@ -838,6 +948,49 @@ fn powi(x: W, k: i32) -> W {
     }
 }
 
+/// The most chunks of terms [`GseSum::natural_stopping`] keeps the factors of: 32 points at
+/// eight lanes (larger models go through [`GseSum::natural`]).
+const LATER_CHUNKS: usize = 4;
+
+/// Lanes of chunk k of N terms (N / LANES argument chunks side by side, the last one
+/// repeated past the end, where its lanes count for nothing).
+#[inline(always)]
+fn side<const N: usize>(args: &[ArgLanes], k: usize, part: impl Fn(usize) -> Lanes) -> [f64; N] {
+    let per = N / LANES;
+    let mut out = [0.0; N];
+    for c in 0..per {
+        let chunk = (k * per + c).min(args.len() - 1);
+        out[c * LANES..(c + 1) * LANES].copy_from_slice(&part(chunk));
+    }
+    out
+}
+
+/// The argument slopes' ranges of chunk k.
+#[inline(always)]
+fn slope_lanes<const N: usize>(args: &[ArgLanes], k: usize) -> WL<N> {
+    WL::new(
+        side(args, k, |c| args[c].slope_lo),
+        side(args, k, |c| args[c].slope_hi),
+    )
+}
+
+/// δ's range over the segment alone: [`max_distance`]'s first.
+#[inline(always)]
+fn max_value(args: &[ArgLanes]) -> W {
+    let max = |x: f64, y: f64| if x > y { x } else { y };
+    let greatest = |f: &dyn Fn(&ArgLanes) -> Lanes| {
+        let mut m = [f64::NEG_INFINITY; LANES];
+        for a in args {
+            let x = f(a);
+            for l in 0..LANES {
+                m[l] = max(m[l], x[l]);
+            }
+        }
+        m.into_iter().fold(f64::NEG_INFINITY, max)
+    };
+    W::new(greatest(&|a| a.lo), greatest(&|a| a.hi))
+}
+
 /// δ = max_i s_i over the segment and its slope range (see the module docs), over every lane
 /// (the padding lanes repeat the last term, which changes no maximum or minimum).
 #[inline(always)]
@@ -879,7 +1032,7 @@ fn max_distance(args: &[ArgLanes], ends: &[EndLanes]) -> (W, W) {
         slope_lo.into_iter().fold(f64::INFINITY, min),
         slope_hi.into_iter().fold(f64::NEG_INFINITY, max),
     );
-    let value = W::new(greatest(&|a, _| a.lo), greatest(&|a, _| a.hi));
+    let value = max_value(args);
     let slope = if slope_lo <= slope_hi {
         W::new(slope_lo, slope_hi)
     } else {
@@ -1017,6 +1170,78 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A search's enclosure (`search_enclose_in`) has S's bits, and where that holds 0 the
+    /// whole enclosure's, for models of one to 40 points (the kept factors' case and the
+    /// others), four lanes and eight, segments near and far; S' is left out exactly where S
+    /// excludes 0. Fails if a kept factor or a chunk is dropped, or if S' is left out where S
+    /// holds 0.
+    #[test]
+    fn a_search_enclosure_is_the_enclosure_up_to_where_s_decides() {
+        let mut rng = SplitMix64::new(43);
+        let (mut stopped, mut full) = (0, 0);
+        for case in 0..300 {
+            let n = [1, 2, 3, 4, 6, 9, 17, 40][case % 8];
+            for m in models(&mut rng, n, 1.0) {
+                let Some(sum) = GseSum::of(&m) else { continue };
+                for _ in 0..4 {
+                    let o = DVec3::new(
+                        rng.range(-2.0, 2.0),
+                        rng.range(-2.0, 2.0),
+                        rng.range(3.0, 5.0),
+                    );
+                    let v = (DVec3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), 0.0) - o)
+                        .normalize();
+                    let ray = Ray::new(o, v);
+                    let a = rng.range(2.0, 6.0);
+                    let t = Interval::new(a, a + rng.range(0.001, 1.0)).unwrap();
+                    let same = |x: Interval, y: Interval| {
+                        x.lo().to_bits() == y.lo().to_bits() && x.hi().to_bits() == y.hi().to_bits()
+                    };
+                    let check = |whole: Enclosure, search: Enclosure| {
+                        assert!(
+                            same(whole.f, search.f),
+                            "{m:?} over {t:?}: S {whole:?} ≠ {search:?}"
+                        );
+                        if whole.f.contains(0.0) || whole.f.is_empty() {
+                            assert!(
+                                same(whole.df, search.df) && whole.ends == search.ends,
+                                "{m:?} over {t:?}: {whole:?} ≠ {search:?}"
+                            );
+                            false
+                        } else {
+                            assert!(
+                                same(search.df, whole.df) || search.df == Interval::ENTIRE,
+                                "{m:?} over {t:?}: S' {:?}",
+                                search.df
+                            );
+                            search.df == Interval::ENTIRE
+                        }
+                    };
+                    let left = if n > LANES {
+                        check(
+                            sum.enclose_in::<{ 2 * LANES }>(&ray, t),
+                            sum.search_enclose_in::<{ 2 * LANES }>(&ray, t),
+                        )
+                    } else {
+                        check(
+                            sum.enclose_in::<LANES>(&ray, t),
+                            sum.search_enclose_in::<LANES>(&ray, t),
+                        )
+                    };
+                    if left {
+                        stopped += 1;
+                    } else {
+                        full += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            stopped > 500 && full > 500,
+            "{stopped} stopped, {full} full"
+        );
     }
 
     /// Every vector build of the enclosure the CPU can run computes the baseline build's

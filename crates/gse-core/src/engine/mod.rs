@@ -443,6 +443,23 @@ impl RootFn {
         )
     }
 
+    /// [`RootFn::enclose`] for a root search, which needs S' only where S's enclosure holds
+    /// 0: the same enclosure, except that where S's excludes 0, S''s may be the whole line (the
+    /// two-argument sums of small models, [`GseSum`], stop there).
+    pub fn search_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
+        match &self.kind {
+            Kind::Gse(s) if s.len() > LANES => simd::avx512_copy(
+                #[inline(always)]
+                || s.search_enclose_in::<{ 2 * LANES }>(ray, t),
+            ),
+            Kind::Gse(s) => simd::widest(
+                #[inline(always)]
+                || s.search_enclose_in::<LANES>(ray, t),
+            ),
+            _ => self.enclose(ray, t),
+        }
+    }
+
     /// S and dS/dt at `t` (plain f64: what refinement steps on).
     pub fn along(&self, ray: &Ray, t: f64) -> (f64, f64) {
         on_term_sum!(&self.kind, s => simd::widest(

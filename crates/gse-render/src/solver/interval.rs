@@ -157,7 +157,7 @@ impl IntervalSolver {
     ) -> Step {
         *work += 1;
         c.enclosures += 1;
-        let e = field.enclose(ray, t);
+        let e = field.search_enclose(ray, t);
         // An empty enclosure means F is undefined somewhere on T (a singular point, which
         // only a degenerate segment can be): treat it as undecided, never as "no root".
         if !e.f.is_empty() && !e.f.contains(0.0) {
