@@ -1184,7 +1184,6 @@ mod tests {
         for case in 0..300 {
             let n = [1, 2, 3, 4, 6, 9, 17, 40][case % 8];
             for m in models(&mut rng, n, 1.0) {
-                let Some(sum) = GseSum::of(&m) else { continue };
                 for _ in 0..4 {
                     let o = DVec3::new(
                         rng.range(-2.0, 2.0),
@@ -1219,17 +1218,10 @@ mod tests {
                             search.df == Interval::ENTIRE
                         }
                     };
-                    let left = if n > LANES {
-                        check(
-                            sum.enclose_in::<{ 2 * LANES }>(&ray, t),
-                            sum.search_enclose_in::<{ 2 * LANES }>(&ray, t),
-                        )
-                    } else {
-                        check(
-                            sum.enclose_in::<LANES>(&ray, t),
-                            sum.search_enclose_in::<LANES>(&ray, t),
-                        )
-                    };
+                    // Through the root function (its builds' entry points, not inlined here:
+                    // four inlined copies of the enclosure made this test slow to compile).
+                    let root = super::super::RootFn::of(&crate::AnyField::Gse(m.clone()));
+                    let left = check(root.enclose(&ray, t), root.search_enclose(&ray, t));
                     if left {
                         stopped += 1;
                     } else {
