@@ -19,8 +19,10 @@
 //! start among the points that may be furthest there to the greatest at the end. The factors
 //! are combined by outward interval products ([`W`]): not the term's exact range, but each
 //! factor's, and the mean-value form then tightens the value. The derivative along the ray is
-//! T' = T_s s' + T_δ δ', from the partials written once for f64 (refinement, normals) and for
-//! ranges (enclosures) over the same code.
+//! T' = T_s s' + T_δ δ', from the partials: at a point (refinement, normals) by
+//! [`GseSum::partials`], over ranges (enclosures) by [`GseSum::term_first`] and
+//! [`GseSum::term_rest`], which split the same formula at T so that a search can stop there (a
+//! ratio family's ripple term is one product by s − 1 over ranges, where that is tighter).
 //!
 //! Rounding: distances as in [`TermSum`](super::TermSum); every arithmetic operation on ranges
 //! one ulp outward ([`W`]); exp, sin and cos through [`wide::exp`] and [`sin_cos`], the engine's
@@ -440,7 +442,8 @@ impl GseSum {
         (sin.mul_f(r.a), cos.mul_f(r.a).mul_f(r.omega))
     }
 
-    /// T, T_s and T_δ / D(δ) from the factors (see the module docs), for f64 or ranges alike.
+    /// T, T_s and T_δ / D(δ) from the factors at a point (see the module docs; over ranges,
+    /// [`GseSum::term_first`] and [`GseSum::term_rest`]).
     /// The bump factor c(δ) is `None` where it is 1 (the ratio families), which saves its
     /// products. T_δ comes without the factor D(δ) every term shares — 1/δ² for the ratio
     /// families (`part`'s P_δ comes as P_δ·δ²), c'(δ) where c ≠ 1 (inverse-power, whose P has
