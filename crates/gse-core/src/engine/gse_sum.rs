@@ -28,8 +28,10 @@
 //! one ulp outward ([`W`]); exp, sin and cos through [`wide::exp`] and [`sin_cos`], the engine's
 //! own with proven bounds ([`super::exp`]: 5u relative; [`super::trig`]: 5u absolute); the
 //! ripple's phase ω s + θ, ω = 2π d / λ, within 4u(|ω s| + |θ|) (2π, the quotient, the product
-//! and the sum, each one rounding), widened by 8u of that; the sum as in
-//! [`TermSum`](super::TermSum).
+//! and the sum, each one rounding), widened by 8u of that; a constant f64 cannot hold — g''s
+//! a·ω ([`ripple_slope`], within 4u), the Gaussian's 1/σ and −2/σ (within 2u) — by its
+//! enclosure ([`Const`]), so that its product is an interval product like any other; the sum
+//! as in [`TermSum`](super::TermSum).
 //!
 //! **Lanes.** The terms run [`LANES`] at a time: the argument ranges (with each term's bounds at
 //! the segment's ends, for δ's slope) from [`TermSum::segment_args_ends`](super::TermSum), the
@@ -43,7 +45,7 @@
 
 use super::shape::{LANES, Lanes, widen};
 use super::sum::{ArgLanes, EndLanes, LaneAcc, PointValues, RayPoints, Segment, tighten};
-use super::wide::{self, ENTIRE, W, sin_cos};
+use super::wide::{self, Const, ENTIRE, W, sin_cos};
 use super::wide_lanes::WL;
 use super::{InversePower, Linear, TermShape, TermSum};
 use crate::field::Enclosure;
@@ -118,6 +120,8 @@ trait Range: Num {
     fn splat(w: W) -> Self;
     fn add_f(self, c: f64) -> Self;
     fn mul_f(self, c: f64) -> Self;
+    /// self · c for a constant known by its enclosure ([`Const::times`]).
+    fn mul_const(self, c: Const) -> Self;
     fn sqr(self) -> Self;
     fn clamp(self, lo: f64, hi: f64) -> Self;
     /// [lo − e, hi + e], e = rel·(max(|lo|, |hi|) + abs).
@@ -141,6 +145,9 @@ impl Range for W {
     }
     fn mul_f(self, c: f64) -> W {
         W::mul_f(self, c)
+    }
+    fn mul_const(self, c: Const) -> W {
+        c.times(self)
     }
     fn sqr(self) -> W {
         W::sqr(self)
@@ -181,6 +188,10 @@ impl<const N: usize> Range for WL<N> {
     #[inline(always)]
     fn mul_f(self, c: f64) -> Self {
         WL::mul_f(self, c)
+    }
+    #[inline(always)]
+    fn mul_const(self, c: Const) -> Self {
+        WL::mul_const(self, c)
     }
     #[inline(always)]
     fn sqr(self) -> Self {
@@ -283,20 +294,39 @@ impl<const N: usize> Mul for WL<N> {
 enum Part {
     /// f(r) = e^{A r}, A < 0.
     Exponential(f64),
-    /// f(r) = e^{−(r/σ)²}, σ > 0.
-    Gaussian(f64),
+    /// f(r) = e^{−(r/σ)²}, σ > 0, with the constants 1/σ and −2/σ of its ranges.
+    Gaussian {
+        sigma: f64,
+        inv_sigma: Const,
+        slope: Const,
+    },
     /// f = 1.
     Constant,
     /// P = s^-k (s − 1), c(δ) = δ^-k, k an integer.
     InversePower(InversePower, i32),
 }
 
+impl Part {
+    /// The Gaussian of width σ. Its constants take one rounding each: within u|c| ≤
+    /// u|c̃|/(1 − u) < 2u|c̃| of the exact c.
+    fn gaussian(sigma: f64) -> Part {
+        Part::Gaussian {
+            sigma,
+            inv_sigma: Const::within(1.0 / sigma, 2.0 * U),
+            slope: Const::within(-2.0 / sigma, 2.0 * U),
+        }
+    }
+}
+
 /// The ripple g(s) = a sin(ω s + θ) in units of d.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Ripple {
     a: f64,
+    /// ω rounded (the phase's error bound counts its rounding).
     omega: f64,
     theta: f64,
+    /// The constant a·ω of g' = a ω cos, by its enclosure.
+    slope: Const,
 }
 
 /// The sum of a GSE model with d_max-dependent terms or a bump; see the module docs.
@@ -326,6 +356,19 @@ type Partials<N> = (N, N, N);
 /// made of (which ones depends on the family; see there).
 type Later<N> = [N; 5];
 
+/// The ripple's ω = 2π d / λ in units of d, rounded: fl(2π) = 2π(1 + ε₀), |ε₀| < 0.36u, and
+/// one rounding each for the product and the quotient.
+fn ripple_omega(size: f64, wavelength: f64) -> f64 {
+    2.0 * std::f64::consts::PI * size / wavelength
+}
+
+/// g' = a ω cos's constant a·ω from the rounded ω ([`ripple_omega`]): with the product's
+/// rounding, fl(a ω̃) = a ω (1 + ε), |ε| ≤ (1 + 0.36u)(1 + u)³ − 1 < 3.4u, so the exact a ω is
+/// within 3.4u/(1 − 3.4u) < 4u of the computed value.
+fn ripple_slope(a: f64, omega: f64) -> Const {
+    Const::within(a * omega, 4.0 * U)
+}
+
 impl GseSum {
     /// The sum of `m`, or `None` when the engine has no shape for it (non-integer k with a
     /// bump).
@@ -336,7 +379,7 @@ impl GseSum {
             // One point: d_max = d_0 and f = 1 for every family (SPEC §1).
             _ if m.points().len() == 1 => Part::Constant,
             ShapeFamily::Exponential => Part::Exponential(p?),
-            ShapeFamily::Gaussian => Part::Gaussian(p?),
+            ShapeFamily::Gaussian => Part::gaussian(p?),
             ShapeFamily::Constant => Part::Constant,
             ShapeFamily::InversePower => {
                 let k = p?;
@@ -348,11 +391,15 @@ impl GseSum {
         };
         let ripple = match m.bump() {
             BumpFn::None => None,
-            BumpFn::Ripple(r) => Some(Ripple {
-                a: r.amplitude(),
-                omega: 2.0 * std::f64::consts::PI * m.size() / r.wavelength(),
-                theta: r.phase(),
-            }),
+            BumpFn::Ripple(r) => {
+                let omega = ripple_omega(m.size(), r.wavelength());
+                Some(Ripple {
+                    a: r.amplitude(),
+                    omega,
+                    theta: r.phase(),
+                    slope: ripple_slope(r.amplitude(), omega),
+                })
+            }
         };
         let points = m.points().iter().map(|p| super::Term {
             centre: p.position(),
@@ -393,7 +440,7 @@ impl GseSum {
                 let f = super::exp::exp(a * r);
                 (f, a * f)
             }
-            Part::Gaussian(sigma) => {
+            Part::Gaussian { sigma, .. } => {
                 let q = r / sigma;
                 let f = super::exp::exp(-q * q);
                 (f, -2.0 * q / sigma * f)
@@ -411,12 +458,13 @@ impl GseSum {
                 let f = r.mul_f(a).exp();
                 (f, f.mul_f(a))
             }
-            Part::Gaussian(sigma) => {
-                // r / σ with 1/σ rounded: one more ulp each way (a sum with 0 is exact, so
-                // adding 0 is `rounded`'s one-ulp move alone).
-                let q = r.mul_f(1.0 / sigma).add_f(0.0);
+            Part::Gaussian {
+                inv_sigma, slope, ..
+            } => {
+                // r / σ and f' = −(2/σ) q f, the constants by their enclosures.
+                let q = r.mul_const(inv_sigma);
                 let f = q.sqr().neg().exp();
-                (f, q.mul_f(-2.0 / sigma) * f)
+                (f, q.mul_const(slope) * f)
             }
             _ => (R::cst(1.0), R::cst(0.0)),
         }
@@ -439,7 +487,7 @@ impl GseSum {
     #[inline(always)]
     fn g_range<R: Range>(r: Ripple, s: R) -> (R, R) {
         let (sin, cos) = Self::phase_sin_cos(r, s);
-        (sin.mul_f(r.a), cos.mul_f(r.a).mul_f(r.omega))
+        (sin.mul_f(r.a), cos.mul_const(r.slope))
     }
 
     /// T, T_s and T_δ / D(δ) from the factors at a point (see the module docs; over ranges,
@@ -743,7 +791,7 @@ impl GseSum {
                 let ts = dh.scale(phi);
                 match self.ripple {
                     Some(rp) => {
-                        let dg = cos.mul_f(rp.a).mul_f(rp.omega);
+                        let dg = cos.mul_const(rp.slope);
                         let bs = dg * sm1 + g;
                         // P_δ = 0 here: T_δ / c'(δ) = B.
                         (ts + bs.mul_nonneg(R::splat(c)), b)
@@ -756,7 +804,7 @@ impl GseSum {
                 match self.ripple {
                     Some(rp) => {
                         let [df, cos, sm1, y, _] = l;
-                        let dg = cos.mul_f(rp.a).mul_f(rp.omega);
+                        let dg = cos.mul_const(rp.slope);
                         let ys = df.mul_nonneg(inv).scale(phi) + dg;
                         let td = (df * sm1).mul_nonneg(s).neg().scale(phi);
                         (sm1 * ys + y, td)
@@ -1049,6 +1097,42 @@ mod tests {
     use super::*;
     use crate::model::{GravityPoint, Ripple as RippleBump, ShapeFn};
     use crate::rng::SplitMix64;
+
+    /// The constants a ω = a·2π d/λ, 1/σ and −2/σ: their enclosures hold the exact values,
+    /// computed in double-double from π's two parts (shares no code with `ripple_slope`).
+    #[test]
+    fn the_rounded_constants_enclosures_hold_the_exact_constants() {
+        use super::super::dd::Dd;
+        let pi = Dd(std::f64::consts::PI, 1.224_646_799_147_353_2e-16);
+        let mut rng = SplitMix64::new(43);
+        let mut pick = |lo: f64, hi: f64| {
+            let x = rng.next_f64().max(1e-3) * 2f64.powf(rng.range(lo, hi));
+            if rng.next_f64() < 0.5 { -x } else { x }
+        };
+        let mut missed = 0;
+        for _ in 0..20_000 {
+            let (d, lambda, a, sigma) = (
+                pick(-20.0, 20.0).abs(),
+                pick(-20.0, 20.0),
+                pick(-10.0, 10.0),
+                pick(-10.0, 10.0).abs(),
+            );
+            let exact = pi.scale(2.0 * a).scale(d).mul(Dd::from(lambda).recip());
+            let k = ripple_slope(a, ripple_omega(d, lambda)).range();
+            missed += usize::from(!exact.within(k.lo, k.hi));
+            let Part::Gaussian {
+                inv_sigma, slope, ..
+            } = Part::gaussian(sigma)
+            else {
+                unreachable!()
+            };
+            let recip = Dd::from(sigma).recip();
+            for (exact, c) in [(recip, inv_sigma), (recip.scale(-2.0), slope)] {
+                missed += usize::from(!exact.within(c.range().lo, c.range().hi));
+            }
+        }
+        assert_eq!(missed, 0, "constants outside their enclosures");
+    }
 
     #[test]
     fn the_reciprocal_of_delta_holds_directed_rounding_and_stays_non_negative() {

@@ -10,7 +10,7 @@
 //! over an interval from the engine's own proven exp, sin and cos at its ends ([`super::exp`],
 //! [`super::trig`]), branch-free so that [`WL`](super::wide_lanes::WL) can run them in lanes.
 
-use super::shape::{Span, widen};
+use super::shape::{Span, widen, widen_by};
 
 /// [lo, hi], lo ≤ hi; either may be infinite. Never NaN: an operation whose exact result is
 /// undefined somewhere (0 · ∞, ∞ − ∞, a divisor holding 0) gives the whole line.
@@ -178,6 +178,57 @@ impl W {
     }
 }
 
+/// A real constant c ≠ 0 that f64 cannot hold exactly (2π d / λ, 2 / σ), known by its sign
+/// and an enclosure [lo, hi] ∋ |c|, 0 < lo: a product by it is the product by an interval,
+/// so the constant's own rounding is carried as every other error is, not credited to the
+/// widenings of the operations around it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Const {
+    /// [lo, hi] ∋ |c|, lo > 0.
+    mag: W,
+    negative: bool,
+}
+
+impl Const {
+    /// The constant whose computed value `x` is within `rel`·|x| of it (`rel` the error bound
+    /// of the computation that gave x; x finite and ≠ 0): [`widen_by`] moves each side by more
+    /// than that, its own rounding included.
+    pub fn within(x: f64, rel: f64) -> Const {
+        let a = x.abs();
+        Const {
+            mag: W::new(
+                widen_by(a, rel, 0.0, false).max(0.0),
+                widen_by(a, rel, 0.0, true),
+            ),
+            negative: x < 0.0,
+        }
+    }
+
+    /// The enclosure [lo, hi] of the constant itself.
+    #[cfg(test)]
+    pub fn range(self) -> W {
+        if self.negative {
+            self.mag.neg()
+        } else {
+            self.mag
+        }
+    }
+
+    /// x · c over x: the sign moved onto x (exact), then the product with |c|'s enclosure
+    /// ([`W::mul_nonneg`], two corners).
+    #[inline(always)]
+    pub fn times(self, x: W) -> W {
+        let x = if self.negative { x.neg() } else { x };
+        x.mul_nonneg(self.mag)
+    }
+
+    /// |c|'s enclosure and whether c < 0, for the lanes' product
+    /// ([`WL::mul_const`](super::wide_lanes::WL::mul_const)).
+    pub(crate) fn parts(self) -> (W, bool) {
+        (self.mag, self.negative)
+    }
+}
+
 /// Beyond this |argument| sin and cos give [−1, 1] (as `gse_interval`'s do): the range where
 /// the engine's sin and cos are bounded ([`super::trig`]).
 const TRIG_MAX_ARG: f64 = super::trig::MAX_ARG;
@@ -337,6 +388,8 @@ mod tests {
     use super::*;
     use gse_interval::Interval;
 
+    const U: f64 = f64::EPSILON * 0.5;
+
     fn holds(w: W, i: Interval) -> bool {
         w.lo <= i.lo() && i.hi() <= w.hi
     }
@@ -366,6 +419,11 @@ mod tests {
             assert!(W::same_bits(x.mul_nonneg(yp), x.mul(yp)));
             assert!(holds(x.sqr(), xi.sqr()));
             assert!(holds(x.mul_f(c), xi * c));
+            // A constant known within 4u: its enclosure's product holds the exact c's.
+            let k = Const::within(c, 4.0 * U);
+            let (kl, kh) = (k.range().lo, k.range().hi);
+            assert!(kl <= c && c <= kh && kl.signum() == kh.signum());
+            assert!(holds(k.times(x), xi * Interval::new(kl, kh).unwrap()));
             assert!(holds(x.add_f(c), xi + c));
             if x.hi < 700.0 {
                 assert!(holds(exp(x), xi.exp()));

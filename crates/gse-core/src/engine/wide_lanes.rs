@@ -11,7 +11,7 @@
 
 use super::exp::exp_bounds;
 use super::shape::{LANES, widen};
-use super::wide::{self, W};
+use super::wide::{self, Const, W};
 
 /// N ranges [lo, hi] (by default [`LANES`]), one array per bound. Never NaN, as [`W`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -165,6 +165,14 @@ impl<const N: usize> WL<N> {
         )
     }
 
+    /// self · c for a constant known by its enclosure ([`Const::times`] lane by lane).
+    #[inline(always)]
+    pub fn mul_const(self, c: Const) -> Self {
+        let (mag, negative) = c.parts();
+        let x = if negative { self.neg() } else { self };
+        x.mul_nonneg(Self::splat(mag))
+    }
+
     /// [`W::mul_nonneg`] lane by lane (every lane of o ⊆ [0, +∞], or the whole line).
     #[inline(always)]
     pub fn mul_nonneg(self, o: Self) -> Self {
@@ -305,6 +313,7 @@ mod tests {
                 }
             });
             let (xl, yl): (WL, WL) = (WL::each(|l| x[l]), WL::each(|l| y[l]));
+            let k = Const::within(if c[2] == 0.0 { 1.0 } else { c[2] }, 1e-15);
             let nl: WL = WL::each(|l| nn[l]);
             let (s, cs) = (xl.sin_cos(), (xl.exp(), xl.sqr()));
             for l in 0..LANES {
@@ -320,6 +329,7 @@ mod tests {
                     (xl.add_f(c[0]).lane(l), x[l].add_f(c[0]), "add_f"),
                     (xl.mul_f(c[0]).lane(l), x[l].mul_f(c[0]), "mul_f"),
                     (xl.mul_lanes_f(&c).lane(l), x[l].mul_f(c[l]), "mul_lanes_f"),
+                    (xl.mul_const(k).lane(l), k.times(x[l]), "mul_const"),
                     (cs.1.lane(l), x[l].sqr(), "sqr"),
                     (xl.clamp(0.0, 1.0).lane(l), x[l].clamp(0.0, 1.0), "clamp"),
                     (cs.0.lane(l), wide::exp(x[l]), "exp"),
