@@ -601,7 +601,8 @@ impl GseSum {
 
     /// [`GseSum::enclose_in`] for a root search, which needs S' only where S's enclosure
     /// holds 0: the same enclosure, except that where S's excludes 0, S''s may be the whole
-    /// line ([`GseSum::natural_stopping`]).
+    /// line ([`GseSum::natural_stopping`]; for a model it does not serve, the whole
+    /// enclosure).
     #[inline(always)]
     pub(super) fn search_enclose_in<const N: usize>(&self, ray: &Ray, t: Interval) -> Enclosure {
         self.enclose_with::<N>(ray, t, true)
@@ -664,6 +665,8 @@ impl GseSum {
     fn natural_stopping<const N: usize>(&self, args: &[ArgLanes], ends: &[EndLanes]) -> Enclosure {
         let n = self.points.len();
         let chunks = args.len().div_ceil(N / LANES);
+        // `kept` holds LATER_CHUNKS chunks; without a bump S rarely decides alone (a ratio
+        // family without one ran 1 % more instructions with the stopping search).
         if chunks > LATER_CHUNKS || self.ripple.is_none() {
             return self.natural::<N>(args, ends);
         }

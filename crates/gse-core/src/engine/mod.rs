@@ -197,6 +197,27 @@ macro_rules! on_term_sum {
     };
 }
 
+/// `$body` with the lane count `$n` a [`GseSum`] `$s` is enclosed at: for more than one chunk
+/// eight lanes, on every CPU (so that the bits do not depend on it), compiled for AVX-512
+/// where there is one (`simd.rs`); else four, in the widest build.
+macro_rules! on_gse_lanes {
+    ($s:expr, $n:ident => $body:expr) => {
+        if $s.len() > LANES {
+            const $n: usize = 2 * LANES;
+            simd::avx512_copy(
+                #[inline(always)]
+                || $body,
+            )
+        } else {
+            const $n: usize = LANES;
+            simd::widest(
+                #[inline(always)]
+                || $body,
+            )
+        }
+    };
+}
+
 impl RootFn {
     /// The fastest sound root function of `field`.
     pub fn of(field: &AnyField) -> RootFn {
@@ -428,16 +449,7 @@ impl RootFn {
                 #[inline(always)]
                 || s.enclose(ray, t),
             ),
-            // More than one chunk: eight lanes, on every CPU (so that the bits do not depend on
-            // it), compiled for AVX-512 where there is one (`simd.rs`).
-            Kind::Gse(s) if s.len() > LANES => simd::avx512_copy(
-                #[inline(always)]
-                || s.enclose_in::<{ 2 * LANES }>(ray, t),
-            ),
-            Kind::Gse(s) => simd::widest(
-                #[inline(always)]
-                || s.enclose(ray, t),
-            ),
+            Kind::Gse(s) => on_gse_lanes!(s, N => s.enclose_in::<N>(ray, t)),
             Kind::Field(f) => f.enclose(ray, t),
             Kind::Reference(f) => f.enclose_generic(ray, t),
         )
@@ -445,17 +457,12 @@ impl RootFn {
 
     /// [`RootFn::enclose`] for a root search, which needs S' only where S's enclosure holds
     /// 0: the same enclosure, except that where S's excludes 0, S''s may be the whole line (the
-    /// two-argument sums of small models, [`GseSum`], stop there).
+    /// two-argument sums of small bumpy models, [`GseSum`], stop there; the others take
+    /// [`GseSum::search_enclose_in`]'s fallback to the whole enclosure, which ran 0.6 % fewer
+    /// instructions on `fig4-shapes` than routing them to [`RootFn::enclose`] here).
     pub fn search_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         match &self.kind {
-            Kind::Gse(s) if s.len() > LANES => simd::avx512_copy(
-                #[inline(always)]
-                || s.search_enclose_in::<{ 2 * LANES }>(ray, t),
-            ),
-            Kind::Gse(s) => simd::widest(
-                #[inline(always)]
-                || s.search_enclose_in::<LANES>(ray, t),
-            ),
+            Kind::Gse(s) => on_gse_lanes!(s, N => s.search_enclose_in::<N>(ray, t)),
             _ => self.enclose(ray, t),
         }
     }
