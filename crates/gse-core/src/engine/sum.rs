@@ -1647,7 +1647,7 @@ mod tests {
     use super::*;
     use crate::engine::dd::Dd;
     use crate::engine::simd;
-    use crate::engine::{BlinnTerm, InversePower, Linear, WyvillTerm};
+    use crate::engine::{BlinnTerm, InversePower, Linear, PovBlobTerm, WyvillTerm};
     use crate::rng::SplitMix64;
 
     /// Terms around the origin at scale `scale`, unit `unit`.
@@ -1983,6 +1983,7 @@ mod tests {
         }
         check(&Linear, (), &args);
         check(&WyvillTerm, (), &args);
+        check(&PovBlobTerm, (), &args);
         check(&BlinnTerm, -2.3, &args);
     }
 
