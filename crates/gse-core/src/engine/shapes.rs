@@ -598,61 +598,6 @@ fn falloff_ranges(k_dk: impl Fn(f64) -> (f64, f64), err: f64, lo: f64, hi: f64) 
     )
 }
 
-/// [`falloff_ranges`] over [`LANES`] terms, the same bits lane by lane: written as short
-/// loops, one step each (the ends' arguments, K and K' there, the widened hull), which the
-/// compiler unrolls and vectorises (the lane-by-lane default stayed scalar: a fifth of a soft
-/// enclosure's instructions were the falloff's own arithmetic).
-#[inline(always)]
-fn falloff_ranges_lanes(
-    k_dk: impl Fn(f64) -> (f64, f64),
-    err: f64,
-    lo: &Lanes,
-    hi: &Lanes,
-) -> LaneRanges {
-    let (qa, qb): (Lanes, Lanes) = (
-        std::array::from_fn(|l| lo[l].min(1.0)),
-        std::array::from_fn(|l| hi[l].min(1.0)),
-    );
-    let (mut k_a, mut d_a, mut k_b, mut d_b) =
-        ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    for l in 0..LANES {
-        (k_a[l], d_a[l]) = k_dk(qa[l]);
-    }
-    for l in 0..LANES {
-        (k_b[l], d_b[l]) = k_dk(qb[l]);
-    }
-    let w = |x: f64, up: bool| widen_by(x, err, ETA, up);
-    let mut out = LaneRanges::default();
-    for l in 0..LANES {
-        let past = hi[l] >= 1.0;
-        out.h_lo[l] = if past { 0.0 } else { w(k_b[l], false).max(0.0) };
-        out.h_hi[l] = w(k_a[l], true);
-        out.dh_lo[l] = w(d_a[l], false);
-        out.dh_hi[l] = if past { 0.0 } else { w(d_b[l], true).min(0.0) };
-    }
-    out
-}
-
-/// [`falloff_value_range`] over [`LANES`] terms, as [`falloff_ranges_lanes`].
-#[inline(always)]
-fn falloff_value_ranges_lanes(
-    k: impl Fn(f64) -> f64,
-    err: f64,
-    lo: &Lanes,
-    hi: &Lanes,
-) -> (Lanes, Lanes) {
-    let w = |x: f64, up: bool| widen_by(x, err, ETA, up);
-    let (mut k_a, mut k_b) = ([0.0; LANES], [0.0; LANES]);
-    for l in 0..LANES {
-        k_a[l] = k(lo[l].min(1.0));
-        k_b[l] = k(hi[l].min(1.0));
-    }
-    (
-        std::array::from_fn(|l| w(k_b[l], false).max(0.0)),
-        std::array::from_fn(|l| w(k_a[l], true)),
-    )
-}
-
 /// [`falloff_ranges`]' range of K alone, from `k`.
 #[inline(always)]
 fn falloff_value_range(k: impl Fn(f64) -> f64, err: f64, lo: f64, hi: f64) -> Span {
@@ -698,18 +643,8 @@ impl TermShape for WyvillTerm {
     }
 
     #[inline(always)]
-    fn ranges_lanes(&self, _: &[(); LANES], lo: &Lanes, hi: &Lanes) -> LaneRanges {
-        falloff_ranges_lanes(Self::c_dc, WYVILL_ERR, lo, hi)
-    }
-
-    #[inline(always)]
     fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
         falloff_value_range(Self::c, WYVILL_ERR, lo, hi)
-    }
-
-    #[inline(always)]
-    fn value_ranges_lanes(&self, _: &[(); LANES], lo: &Lanes, hi: &Lanes) -> (Lanes, Lanes) {
-        falloff_value_ranges_lanes(Self::c, WYVILL_ERR, lo, hi)
     }
 
     #[inline(always)]
@@ -755,18 +690,8 @@ impl TermShape for PovBlobTerm {
     }
 
     #[inline(always)]
-    fn ranges_lanes(&self, _: &[(); LANES], lo: &Lanes, hi: &Lanes) -> LaneRanges {
-        falloff_ranges_lanes(Self::h_dh, POV_BLOB_ERR, lo, hi)
-    }
-
-    #[inline(always)]
     fn value_range(&self, _: (), lo: f64, hi: f64) -> Span {
         falloff_value_range(|q| Self::h_dh(q).0, POV_BLOB_ERR, lo, hi)
-    }
-
-    #[inline(always)]
-    fn value_ranges_lanes(&self, _: &[(); LANES], lo: &Lanes, hi: &Lanes) -> (Lanes, Lanes) {
-        falloff_value_ranges_lanes(|q| Self::h_dh(q).0, POV_BLOB_ERR, lo, hi)
     }
 
     #[inline(always)]
