@@ -88,7 +88,7 @@ impl IntervalSolver {
         whole: Option<Whole>,
         ray: &Ray,
         segment: Interval,
-        res: (Resolution, Resolution),
+        res: (Resolution, Option<Resolution>),
         work: &mut u64,
         c: &mut Counters,
     ) -> Option<Root> {
@@ -140,9 +140,10 @@ impl IntervalSolver {
         None
     }
 
-    /// What one enclosure of `field` over `t` decides: no root, a root (refined with `whole`
-    /// where given, else with `field` — helped by `near`, a restriction of it, where given:
-    /// [`refine_near`]), or nothing.
+    /// What one enclosure of `field` over `t` decides: no root, a root (refined to
+    /// `refinement` with `whole` where given, else with `field` — helped by `near`, a
+    /// restriction of it, where given: [`refine_near`]; without `refinement`, as [`Query::Any`]
+    /// asks, not refined), or nothing.
     #[allow(clippy::too_many_arguments)]
     fn decide(
         &self,
@@ -151,7 +152,7 @@ impl IntervalSolver {
         near: Option<&RootFn>,
         ray: &Ray,
         t: Interval,
-        refinement: Resolution,
+        refinement: Option<Resolution>,
         work: &mut u64,
         c: &mut Counters,
     ) -> Step {
@@ -182,7 +183,9 @@ impl IntervalSolver {
     /// are taken from the segment's enclosure when it computed them. With `whole` (`field` a
     /// restriction of it), an end whose sign `field` cannot tell decides nothing, and the root
     /// is refined with `whole`; with `near` (a restriction of `field`), the root is refined
-    /// with `field` helped by `near`.
+    /// with `field` helped by `near`. Without `res` (a shadow ray's [`Query::Any`], which asks
+    /// only whether there is a root) a certified sign change is the answer, unrefined: the
+    /// bracket's midpoint.
     #[allow(clippy::too_many_arguments)]
     fn monotone(
         &self,
@@ -191,7 +194,7 @@ impl IntervalSolver {
         ray: &Ray,
         t: Interval,
         ends: Option<(Interval, Interval)>,
-        res: Resolution,
+        res: Option<Resolution>,
         work: &mut u64,
         c: &mut Counters,
     ) -> Ends {
@@ -243,6 +246,12 @@ impl IntervalSolver {
             (0, _) => at(a),
             (_, 0) => at(b),
             (sa, sb) if sa != sb => {
+                let Some(res) = res else {
+                    return Ends::Root(Root {
+                        t: 0.5 * (a + b),
+                        certified: true,
+                    });
+                };
                 // The ends' enclosures exclude 0, so their midpoints carry the certified signs;
                 // the engine's are a few ulps wide, so the midpoints are also the values
                 // refinement's first regula falsi step needs (a wider one only moves that step).
@@ -311,13 +320,15 @@ impl IntervalSolver {
         whole: Option<Whole>,
         ray: &Ray,
         segments: &[Interval],
+        query: Query,
         c: &mut Counters,
     ) -> Option<Root> {
-        // The whole's feature size and tolerances: a restriction has the same.
+        // The whole's feature size and tolerances: a restriction has the same. Any root will
+        // do for `Any`: its certified sign changes are not refined.
         let sized = whole.map_or(field, |w| w.root);
         let res = (
             Resolution::new(sized, ray, self.tolerance),
-            Resolution::new(sized, ray, self.refine_tolerance),
+            (query == Query::First).then(|| Resolution::new(sized, ray, self.refine_tolerance)),
         );
         let mut work = 0;
         // A bump's enclosures decide nothing over a phase range wider than a few radians:
@@ -368,10 +379,10 @@ impl Solver for IntervalSolver {
         field: &RootFn,
         ray: &Ray,
         segments: &[Interval],
-        _query: Query,
+        query: Query,
         c: &mut Counters,
     ) -> Option<Root> {
-        self.search(field, None, ray, segments, c)
+        self.search(field, None, ray, segments, query, c)
     }
 
     fn find_near(
@@ -380,11 +391,12 @@ impl Solver for IntervalSolver {
         whole: &RootFn,
         ray: &Ray,
         segments: &[Interval],
-        _query: Query,
+        query: Query,
         ends: &EndMemo,
         c: &mut Counters,
     ) -> Option<Root> {
-        self.search(near, Some(Whole { root: whole, ends }), ray, segments, c)
+        let whole = Some(Whole { root: whole, ends });
+        self.search(near, whole, ray, segments, query, c)
     }
 }
 
@@ -427,7 +439,7 @@ mod tests {
                 &ray,
                 seg,
                 None,
-                res,
+                Some(res),
                 &mut work,
                 &mut c
             ),
@@ -441,6 +453,41 @@ mod tests {
             .expect("the exit");
         assert!(root.certified && root.t > 2.2, "{root:?}");
         assert!(field.value(ray.at(root.t)).abs() < 1e-6);
+    }
+
+    /// A shadow ray's `Any` finds a root exactly where `First` does, certified where First's
+    /// is, without refinement steps.
+    #[test]
+    fn any_root_is_found_where_the_first_is_and_is_not_refined() {
+        let field = blob();
+        let solver = IntervalSolver::new(1e-7, 1_000_000);
+        let seg = [Interval::new(0.0, 4.0).unwrap()];
+        let mut met = 0;
+        for k in 0..200 {
+            // Rays across the blob, some missing it, some grazing it.
+            let y = -1.2 + 2.4 * f64::from(k) / 199.0;
+            let ray = Ray::new(DVec3::new(-2.0, y, 0.3 * y), DVec3::new(1.0, 0.05, 0.0));
+            let (mut first_c, mut any_c) = (Counters::default(), Counters::default());
+            let first = solver.find(&field, &ray, &seg, Query::First, &mut first_c);
+            let any = solver.find(&field, &ray, &seg, Query::Any, &mut any_c);
+            assert_eq!(
+                first.is_some(),
+                any.is_some(),
+                "ray {k}: {first:?} against {any:?}"
+            );
+            if let (Some(f), Some(a)) = (first, any) {
+                met += 1;
+                assert_eq!(f.certified, a.certified, "ray {k}");
+                assert!(f.certified, "ray {k} through the blob is decided");
+                assert!(
+                    first_c.refinement_steps > 0 && any_c.refinement_steps == 0,
+                    "ray {k}"
+                );
+                assert!(a.t >= 0.0 && a.t <= 4.0, "ray {k}: {a:?}");
+            }
+        }
+        // Both kinds of ray are asked: about a third of them meet the blob.
+        assert!(met > 40 && met < 160, "{met} rays met the blob");
     }
 
     #[test]
