@@ -122,6 +122,8 @@ trait Range: Num {
     fn mul_f(self, c: f64) -> Self;
     /// self · c for a constant known by its enclosure ([`Const::times`]).
     fn mul_const(self, c: Const) -> Self;
+    /// The same where self's exact values are ≥ 0 ([`Const::times_nonneg`]).
+    fn mul_const_nonneg(self, c: Const) -> Self;
     fn sqr(self) -> Self;
     fn clamp(self, lo: f64, hi: f64) -> Self;
     /// [lo − e, hi + e], e = rel·(max(|lo|, |hi|) + abs).
@@ -148,6 +150,9 @@ impl Range for W {
     }
     fn mul_const(self, c: Const) -> W {
         c.times(self)
+    }
+    fn mul_const_nonneg(self, c: Const) -> W {
+        c.times_nonneg(self)
     }
     fn sqr(self) -> W {
         W::sqr(self)
@@ -192,6 +197,10 @@ impl<const N: usize> Range for WL<N> {
     #[inline(always)]
     fn mul_const(self, c: Const) -> Self {
         WL::mul_const(self, c)
+    }
+    #[inline(always)]
+    fn mul_const_nonneg(self, c: Const) -> Self {
+        WL::mul_const_nonneg(self, c)
     }
     #[inline(always)]
     fn sqr(self) -> Self {
@@ -461,10 +470,11 @@ impl GseSum {
             Part::Gaussian {
                 inv_sigma, slope, ..
             } => {
-                // r / σ and f' = −(2/σ) q f, the constants by their enclosures.
-                let q = r.mul_const(inv_sigma);
+                // r / σ and f' = −(2/σ) q f, the constants by their enclosures; r and q are
+                // ≥ 0 (r = s/δ, clamped to [0, 1]).
+                let q = r.mul_const_nonneg(inv_sigma);
                 let f = q.sqr().neg().exp();
-                (f, q.mul_const(slope) * f)
+                (f, q.mul_const_nonneg(slope) * f)
             }
             _ => (R::cst(1.0), R::cst(0.0)),
         }

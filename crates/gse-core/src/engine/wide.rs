@@ -222,6 +222,14 @@ impl Const {
         x.mul_nonneg(self.mag)
     }
 
+    /// x · c over an x whose exact values are ≥ 0 (a bound below 0 only from rounding, taken
+    /// as 0): two products, each bound by the enclosure's matching end.
+    #[inline(always)]
+    pub fn times_nonneg(self, x: W) -> W {
+        let p = W::rounded(x.lo.max(0.0) * self.mag.lo, x.hi * self.mag.hi);
+        if self.negative { p.neg() } else { p }
+    }
+
     /// |c|'s enclosure and whether c < 0, for the lanes' product
     /// ([`WL::mul_const`](super::wide_lanes::WL::mul_const)).
     pub(crate) fn parts(self) -> (W, bool) {
@@ -424,6 +432,12 @@ mod tests {
             let (kl, kh) = (k.range().lo, k.range().hi);
             assert!(kl <= c && c <= kh && kl.signum() == kh.signum());
             assert!(holds(k.times(x), xi * Interval::new(kl, kh).unwrap()));
+            let (xa, xb) = (a.abs().min(b.abs()), a.abs().max(b.abs()));
+            let xn = Interval::new(xa, xb).unwrap();
+            assert!(holds(
+                k.times_nonneg(W::new(xa, xb)),
+                xn * Interval::new(kl, kh).unwrap()
+            ));
             assert!(holds(x.add_f(c), xi + c));
             if x.hi < 700.0 {
                 assert!(holds(exp(x), xi.exp()));

@@ -173,6 +173,17 @@ impl<const N: usize> WL<N> {
         x.mul_nonneg(Self::splat(mag))
     }
 
+    /// [`Const::times_nonneg`] lane by lane (every lane's exact values ≥ 0).
+    #[inline(always)]
+    pub fn mul_const_nonneg(self, c: Const) -> Self {
+        let (mag, negative) = c.parts();
+        let p = Self::rounded(
+            lanes::<N>(|l| self.lo[l].max(0.0) * mag.lo),
+            lanes::<N>(|l| self.hi[l] * mag.hi),
+        );
+        if negative { p.neg() } else { p }
+    }
+
     /// [`W::mul_nonneg`] lane by lane (every lane of o ⊆ [0, +∞], or the whole line).
     #[inline(always)]
     pub fn mul_nonneg(self, o: Self) -> Self {
@@ -330,6 +341,11 @@ mod tests {
                     (xl.mul_f(c[0]).lane(l), x[l].mul_f(c[0]), "mul_f"),
                     (xl.mul_lanes_f(&c).lane(l), x[l].mul_f(c[l]), "mul_lanes_f"),
                     (xl.mul_const(k).lane(l), k.times(x[l]), "mul_const"),
+                    (
+                        nl.mul_const_nonneg(k).lane(l),
+                        k.times_nonneg(nn[l]),
+                        "mul_const_nonneg",
+                    ),
                     (cs.1.lane(l), x[l].sqr(), "sqr"),
                     (xl.clamp(0.0, 1.0).lane(l), x[l].clamp(0.0, 1.0), "clamp"),
                     (cs.0.lane(l), wide::exp(x[l]), "exp"),
