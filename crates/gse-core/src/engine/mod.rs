@@ -458,7 +458,7 @@ impl RootFn {
     /// [`RootFn::enclose`] for a root search, which needs S' only where S's enclosure holds
     /// 0: the same enclosure, except that where S's excludes 0, S''s may be the whole line (the
     /// two-argument sums of small bumpy models, [`GseSum`], stop there; the others take
-    /// [`GseSum::search_enclose_in`]'s fallback to the whole enclosure, which ran 0.6 % fewer
+    /// the search enclosure's fallback to the whole enclosure, which ran 0.6 % fewer
     /// instructions on `fig4-shapes` than routing them to [`RootFn::enclose`] here).
     pub fn search_enclose(&self, ray: &Ray, t: Interval) -> Enclosure {
         match &self.kind {
