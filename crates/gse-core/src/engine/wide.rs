@@ -178,21 +178,22 @@ impl W {
     }
 }
 
-/// A real constant c ≠ 0 that f64 cannot hold exactly (2π d / λ, 2 / σ), known by its sign
-/// and an enclosure [lo, hi] ∋ |c|, 0 < lo: a product by it is the product by an interval,
+/// A real constant c that f64 cannot hold exactly (2π d / λ, 2 / σ), known by its sign and an
+/// enclosure [lo, hi] ∋ |c|, 0 ≤ lo: a product by it is the product by an interval,
 /// so the constant's own rounding is carried as every other error is, not credited to the
 /// widenings of the operations around it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Const {
-    /// [lo, hi] ∋ |c|, lo > 0.
+    /// [lo, hi] ∋ |c|, lo ≥ 0.
     mag: W,
     negative: bool,
 }
 
 impl Const {
     /// The constant whose computed value `x` is within `rel`·|x| of it (`rel` the error bound
-    /// of the computation that gave x; x finite and ≠ 0): [`widen_by`] moves each side by more
-    /// than that, its own rounding included.
+    /// of the computation that gave x; x finite): [`widen_by`] moves each side by more than
+    /// that, its own rounding included. An x of 0 (a ripple of amplitude 0) is an exact 0, and
+    /// its enclosure [0, η] holds it.
     pub fn within(x: f64, rel: f64) -> Const {
         let a = x.abs();
         Const {
