@@ -493,11 +493,11 @@ impl GseSum {
         (r.a * sin, r.a * r.omega * cos)
     }
 
-    /// g, g' over a range of s.
+    /// g alone over a range of s (point values; the enclosures take g' = a ω cos from
+    /// [`GseSum::phase_sin_cos`]'s cos in [`GseSum::term_rest`]).
     #[inline(always)]
-    fn g_range<R: Range>(r: Ripple, s: R) -> (R, R) {
-        let (sin, cos) = Self::phase_sin_cos(r, s);
-        (sin.mul_f(r.a), cos.mul_const(r.slope))
+    fn g_range<R: Range>(r: Ripple, s: R) -> R {
+        Self::phase_sin_cos(r, s).0.mul_f(r.a)
     }
 
     /// T, T_s and T_δ / D(δ) from the factors at a point (see the module docs; over ranges,
@@ -849,7 +849,7 @@ impl GseSum {
         if let (None, Some(rp)) = (sh.c, self.ripple) {
             // As `term_first`'s T.
             let r = s.mul_nonneg(R::splat(sh.inv)).clamp(0.0, 1.0);
-            let y = self.f_range(r).0.scale(phi) + Self::g_range(rp, s).0;
+            let y = self.f_range(r).0.scale(phi) + Self::g_range(rp, s);
             return s.add_f(-1.0) * y;
         }
         let p = match &self.part {
@@ -862,7 +862,7 @@ impl GseSum {
         let t = p.scale(phi);
         match self.ripple {
             Some(rp) => {
-                let b = Self::g_range(rp, s).0 * (s - R::cst(1.0));
+                let b = Self::g_range(rp, s) * (s - R::cst(1.0));
                 match sh.c {
                     Some(c) => t + b.mul_nonneg(R::splat(c)),
                     None => t + b,
