@@ -336,7 +336,9 @@ proptest! {
             let f = model.value_enclosure(&ray(x), 0.0);
             prop_assert!(f.is_empty() || f.hi() > 0.0, "F({x}) ∈ {f} outside the bounds");
         }
-        prop_assert!(outside > 0);
+        // Shells that fill the far-field ball leave nothing outside them to test: such a draw
+        // is rejected, not passed (proptest fails if too many are).
+        prop_assume!(outside > 0);
     }
 }
 
@@ -397,7 +399,9 @@ proptest! {
             let f = model.value_enclosure(&ray(x), 0.0);
             prop_assert!(f.is_empty() || f.hi() > 0.0, "F({x}) ∈ {f} outside the bounds");
         }
-        prop_assert!(outside > 0);
+        // Shells that fill the far-field ball leave nothing outside them to test: such a draw
+        // is rejected, not passed (proptest fails if too many are).
+        prop_assume!(outside > 0);
     }
 }
 
@@ -463,8 +467,9 @@ proptest! {
     fn no_surface_lies_outside_the_cell_bounds(model in scattered_mixed(), seed in 0u64..1000) {
         let bounds = model.bounds().expect("bounded");
         let outer = bounds.outer().expect("cells lie inside the far-field ball");
-        // Cells, not shells: more balls than points.
-        prop_assert!(bounds.balls().len() > model.points().len());
+        // Cells, not shells: only cells keep per-cell sums. (Not "more balls than points":
+        // near k = 1 the blobs merge into one wide surface that fewer cells than points hold.)
+        prop_assert!(bounds.cell_sums().is_some(), "not cell bounds");
         let mut rng = gse_core::rng::SplitMix64::new(seed);
         let d = model.size();
         let f_at = |x: DVec3| model.value_enclosure(&gse_core::Ray::new(x, DVec3::X), 0.0);
