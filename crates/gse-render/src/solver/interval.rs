@@ -110,8 +110,9 @@ impl IntervalSolver {
             let bottom = t.width() <= isolation.at(t.hi()) || depth >= MAX_DEPTH;
             if let (Step::Split { open }, Some(whole)) = (&step, whole) {
                 // Where the restriction's enclosures hold 0 even without its bound's width,
-                // the whole's would too: split without asking it, except at the bottom,
-                // where only the whole may report a tangent root.
+                // or mostly through their own width, the whole's would too: split without
+                // asking it, except at the bottom, where only the whole may report a
+                // tangent root.
                 if !*open || bottom {
                     let near = Some(field);
                     step = self.decide(whole.root, None, near, ray, t, refinement, work, c);
@@ -171,10 +172,16 @@ impl IntervalSolver {
                 Ends::Undecided => return Step::Split { open: false },
             }
         }
-        // Whether F and F' would hold 0 with the left-out terms' bound shrunk to a point.
+        // Whether the whole sum would decide nothing either: F and F' would hold 0 with the
+        // left-out terms' bound shrunk to a point, or the bound is the lesser part of both
+        // enclosures' widths (see [`BOUND_SHARE`]).
         let open = field.leaves_out().is_some_and(|l| {
             let (w, wd) = (l.hi - l.lo, 2.0 * l.gradient * ray.dir.length());
-            e.f.lo() + w < 0.0 && e.f.hi() - w > 0.0 && e.df.lo() + wd < 0.0 && e.df.hi() - wd > 0.0
+            let held = e.f.lo() + w < 0.0
+                && e.f.hi() - w > 0.0
+                && e.df.lo() + wd < 0.0
+                && e.df.hi() - wd > 0.0;
+            held || (w < BOUND_SHARE * e.f.width() && wd < BOUND_SHARE * e.df.width())
         });
         Step::Split { open }
     }
@@ -273,6 +280,18 @@ impl IntervalSolver {
     }
 }
 
+/// Below this share of a restriction's enclosure widths (of F's and of F''s), the bound on
+/// the terms it leaves out is not what keeps it from deciding: its own overestimation is the
+/// larger part, and the whole sum's enclosure, which has that overestimation too (and its
+/// frozen terms' as well), would mostly not decide either. Such a segment is split without
+/// asking the whole; its halves, where the restriction's own width has shrunk and the
+/// bound's has not, ask it. On `grid64`'s orthographic view at 512² the rule without this
+/// share asked the whole sum 22,003 times, and 13,304 of those split all the same (nearly
+/// all one split below a ball's chord, where the restriction decides one level down); with
+/// it, 601: 1,336 M → about 990 M instructions, the image byte-identical. Only when the whole
+/// is asked changes, never what an answer means: at the bottom it is asked always.
+const BOUND_SHARE: f64 = 0.5;
+
 /// What one enclosure decides about a segment.
 enum Step {
     /// No root in it.
@@ -280,8 +299,9 @@ enum Step {
     /// Its first root.
     Root(Root),
     /// Nothing: split it. `open`: the enclosures of a restriction hold 0 even without the
-    /// width of what it leaves out, so the whole sum would decide nothing either (as a rule:
-    /// it is asked at the bottom all the same).
+    /// width of what it leaves out, or that width is the lesser part of theirs
+    /// ([`BOUND_SHARE`]), so the whole sum would decide nothing either (as a rule: it is
+    /// asked at the bottom all the same).
     Split { open: bool },
 }
 
