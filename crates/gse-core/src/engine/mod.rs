@@ -557,14 +557,12 @@ impl RootFn {
                 _ => {}
             }
         }
-        if let Kind::Blinn(s) = &self.kind {
-            // Its exps are the engine's, whose fused multiply-adds want the vector copy.
-            return simd::widest(
+        // In the widest build: the term sums' gradients go lane by lane, and Blinn's exps are
+        // the engine's, whose fused multiply-adds want the vector copy.
+        on_term_sum!(&self.kind, s => simd::widest(
                 #[inline(always)]
                 || s.gradient(x),
-            );
-        }
-        on_term_sum!(&self.kind, s => s.gradient(x),
+            ),
             Kind::Gse(s) => simd::widest(
                 #[inline(always)]
                 || s.gradient(x),

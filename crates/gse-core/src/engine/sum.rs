@@ -1224,8 +1224,51 @@ impl<S: TermShape> TermSum<S> {
 
     /// The sum's gradient at `x`. Components that are not finite (only at a gravity point) are
     /// 0, as in [`crate::field::formula_gradient`].
+    #[inline(always)]
     pub fn gradient(&self, x: DVec3) -> DVec3 {
+        if !S::COMPLEMENT {
+            return self.gradient_lanes(x);
+        }
         self.gradient_of(x, |term| (0..self.len()).for_each(term))
+    }
+
+    /// [`TermSum::gradient`] without a complement, [`LANES`] terms at a time into as many
+    /// running sums (the terms of [`TermSum::gradient_of`], summed in another order): a hit's
+    /// normal over all of a model's terms, which the one-term loop took 11 % of `grid64`'s
+    /// orthographic view for.
+    #[inline(always)]
+    fn gradient_lanes(&self, x: DVec3) -> DVec3 {
+        let (mut gx, mut gy, mut gz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for base in (0..self.n).step_by(LANES) {
+            let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
+            let (xs, ys, zs) = (chunk(&self.xs), chunk(&self.ys), chunk(&self.zs));
+            let (inv, ws) = (chunk(&self.inv_unit), chunk(&self.weights));
+            let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
+            let (mut s, mut g, mut r) = ([0.0; LANES], [0.0; LANES], [DVec3::ZERO; LANES]);
+            for l in 0..LANES {
+                r[l] = DVec3::new(x.x - xs[l], x.y - ys[l], x.z - zs[l]);
+                let rr = r[l].x * r[l].x + r[l].y * r[l].y + r[l].z * r[l].z;
+                // As `point`: the argument and the gradient factor.
+                (s[l], g[l]) = match S::ARG {
+                    Arg::Distance => {
+                        let u = rr.sqrt();
+                        (u * inv[l], inv[l] / u)
+                    }
+                    Arg::SquaredDistance => (rr * inv[l], 2.0 * inv[l]),
+                };
+            }
+            let (_, dh) = self.shape.at_lanes(&ps, &s);
+            // The padding lanes count for nothing, as in `value_along_lanes`.
+            let live = self.n - base;
+            for l in 0..LANES {
+                let k = ws[l] * dh[l] * g[l];
+                gx[l] += select(l < live, r[l].x * k, 0.0);
+                gy[l] += select(l < live, r[l].y * k, 0.0);
+                gz[l] += select(l < live, r[l].z * k, 0.0);
+            }
+        }
+        let grad = DVec3::new(gx.iter().sum(), gy.iter().sum(), gz.iter().sum());
+        DVec3::select(grad.is_finite_mask(), grad, DVec3::ZERO)
     }
 
     /// The gradient at `x` of the terms `visit` names (it calls its argument with each term's
@@ -2028,6 +2071,54 @@ mod tests {
                 .into_iter()
                 .map(|a| Term { weight: -1.0, ..a });
             check(&TermSum::new(BlinnTerm, 1.0, atoms), &ray, t);
+        }
+    }
+
+    /// The gradient in lanes is the one-term loop's sum in another order: within the
+    /// reordering's rounding (n·u of the terms' magnitudes each way) of it, for sums of every
+    /// length (padding lanes count for nothing), and the same bits in every vector build.
+    #[test]
+    fn the_gradient_in_lanes_is_the_one_term_sum() {
+        fn check<S: TermShape>(sum: &TermSum<S>, x: DVec3) {
+            let got = sum.gradient(x);
+            let one = sum.gradient_of(x, |term| (0..sum.len()).for_each(term));
+            let mag: DVec3 = (0..sum.len())
+                .map(|i| sum.gradient_of(x, |term| term(i)).abs())
+                .sum();
+            let bound = 2.0 * sum.len() as f64 * U * mag + DVec3::splat(1e-300);
+            assert!(
+                (got - one).abs().cmple(bound).all(),
+                "{got} against {one} (bound {bound}) at {x}"
+            );
+            let builds = simd::every_build(
+                #[inline(always)]
+                || sum.gradient(x),
+            );
+            for wide in &builds[1..] {
+                assert_eq!(
+                    wide.to_array().map(f64::to_bits),
+                    got.to_array().map(f64::to_bits)
+                );
+            }
+        }
+        let mut rng = SplitMix64::new(11);
+        for case in 0..400 {
+            let scale = 10f64.powf(rng.range(-2.0, 4.0));
+            let n = 1 + case % 70;
+            let x = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            ) * scale;
+            check(
+                &TermSum::new(InversePower::new(3.0), 0.0, terms(&mut rng, n, scale, ())),
+                x,
+            );
+            check(&TermSum::new(Linear, 0.0, terms(&mut rng, n, scale, ())), x);
+            let atoms = terms(&mut rng, n, scale, -2.3)
+                .into_iter()
+                .map(|a| Term { weight: -1.0, ..a });
+            check(&TermSum::new(BlinnTerm, 1.0, atoms), x);
         }
     }
 
