@@ -284,12 +284,13 @@ impl IntervalSolver {
 /// the terms it leaves out is not what keeps it from deciding: its own overestimation is the
 /// larger part, and the whole sum's enclosure, which has that overestimation too (and its
 /// frozen terms' as well), would mostly not decide either. Such a segment is split without
-/// asking the whole; its halves, where the restriction's own width has shrunk and the
-/// bound's has not, ask it. On `grid64`'s orthographic view at 512² the rule without this
-/// share asked the whole sum 22,003 times, and 13,304 of those split all the same (nearly
-/// all one split below a ball's chord, where the restriction decides one level down); with
-/// it, 601: 1,336 M → about 990 M instructions, the image byte-identical. Only when the whole
-/// is asked changes, never what an answer means: at the bottom it is asked always.
+/// asking the whole; its halves ask it where by then the bound is the larger part (the
+/// restriction's own width shrinks with the segment, the bound's does not). On `grid64`'s
+/// orthographic view at 512² the rule without this share asked the whole sum 22,003 times,
+/// and 13,304 of those split all the same (nearly all one split below a ball's chord, where
+/// the restriction decides one level down); with it, 601: 1,336 M → 987 M instructions, the
+/// image byte-identical. Only when the whole is asked changes, never what an answer means:
+/// at the bottom it is asked always.
 const BOUND_SHARE: f64 = 0.5;
 
 /// What one enclosure decides about a segment.
