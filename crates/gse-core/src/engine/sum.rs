@@ -1186,34 +1186,47 @@ impl<S: TermShape> TermSum<S> {
         let (x, v) = (ray.at(t), ray.dir);
         let (mut f, mut df) = ([0.0; LANES], [0.0; LANES]);
         for base in (0..self.n).step_by(LANES) {
-            let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
-            let (xs, ys, zs) = (chunk(&self.xs), chunk(&self.ys), chunk(&self.zs));
-            let (inv, ws) = (chunk(&self.inv_unit), chunk(&self.weights));
+            let (r, s, g) = self.point_lanes(base, x);
             let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
-            let (mut s, mut ds) = ([0.0; LANES], [0.0; LANES]);
-            for l in 0..LANES {
-                let (rx, ry, rz) = (x.x - xs[l], x.y - ys[l], x.z - zs[l]);
-                let rv = rx * v.x + ry * v.y + rz * v.z;
-                let rr = rx * rx + ry * ry + rz * rz;
-                // As `point`: the argument, and its slope r·v times the gradient factor.
-                (s[l], ds[l]) = match S::ARG {
-                    Arg::Distance => {
-                        let u = rr.sqrt();
-                        (u * inv[l], rv * (inv[l] / u))
-                    }
-                    Arg::SquaredDistance => (rr * inv[l], rv * (2.0 * inv[l])),
-                };
-            }
             let (h, dh) = self.shape.at_lanes(&ps, &s);
+            let ws: L = self.weights[base..base + LANES].try_into().unwrap();
             // The padding lanes count for nothing (added as 0, not weighted by 0: their h may
             // be infinite).
             let live = self.n - base;
             for l in 0..LANES {
+                // The argument's slope: r·v times the gradient factor, as in `point`.
+                let ds = (r[l].x * v.x + r[l].y * v.y + r[l].z * v.z) * g[l];
                 f[l] += select(l < live, ws[l] * h[l], 0.0);
-                df[l] += select(l < live, ws[l] * dh[l] * ds[l], 0.0);
+                df[l] += select(l < live, ws[l] * dh[l] * ds, 0.0);
             }
         }
         (f.iter().sum::<f64>() + self.offset, df.iter().sum())
+    }
+
+    /// [`TermSum::point`] for the [`LANES`] terms from `base` at once: the offsets x − p_i,
+    /// the arguments and the gradient factors.
+    #[inline(always)]
+    fn point_lanes(&self, base: usize, x: DVec3) -> ([DVec3; LANES], L, L) {
+        let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
+        let (xs, ys, zs, inv) = (
+            chunk(&self.xs),
+            chunk(&self.ys),
+            chunk(&self.zs),
+            chunk(&self.inv_unit),
+        );
+        let (mut r, mut s, mut g) = ([DVec3::ZERO; LANES], [0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            r[l] = DVec3::new(x.x - xs[l], x.y - ys[l], x.z - zs[l]);
+            let rr = r[l].x * r[l].x + r[l].y * r[l].y + r[l].z * r[l].z;
+            (s[l], g[l]) = match S::ARG {
+                Arg::Distance => {
+                    let u = rr.sqrt();
+                    (u * inv[l], inv[l] / u)
+                }
+                Arg::SquaredDistance => (rr * inv[l], 2.0 * inv[l]),
+            };
+        }
+        (r, s, g)
     }
 
     /// The sum at `x` (plain f64).
@@ -1240,23 +1253,9 @@ impl<S: TermShape> TermSum<S> {
     fn gradient_lanes(&self, x: DVec3) -> DVec3 {
         let (mut gx, mut gy, mut gz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
         for base in (0..self.n).step_by(LANES) {
-            let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
-            let (xs, ys, zs) = (chunk(&self.xs), chunk(&self.ys), chunk(&self.zs));
-            let (inv, ws) = (chunk(&self.inv_unit), chunk(&self.weights));
+            let (r, s, g) = self.point_lanes(base, x);
             let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
-            let (mut s, mut g, mut r) = ([0.0; LANES], [0.0; LANES], [DVec3::ZERO; LANES]);
-            for l in 0..LANES {
-                r[l] = DVec3::new(x.x - xs[l], x.y - ys[l], x.z - zs[l]);
-                let rr = r[l].x * r[l].x + r[l].y * r[l].y + r[l].z * r[l].z;
-                // As `point`: the argument and the gradient factor.
-                (s[l], g[l]) = match S::ARG {
-                    Arg::Distance => {
-                        let u = rr.sqrt();
-                        (u * inv[l], inv[l] / u)
-                    }
-                    Arg::SquaredDistance => (rr * inv[l], 2.0 * inv[l]),
-                };
-            }
+            let ws: L = self.weights[base..base + LANES].try_into().unwrap();
             let (_, dh) = self.shape.at_lanes(&ps, &s);
             // The padding lanes count for nothing, as in `value_along_lanes`.
             let live = self.n - base;
