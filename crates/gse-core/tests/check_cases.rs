@@ -399,9 +399,7 @@ proptest! {
             let f = model.value_enclosure(&ray(x), 0.0);
             prop_assert!(f.is_empty() || f.hi() > 0.0, "F({x}) ∈ {f} outside the bounds");
         }
-        // Shells that fill the far-field ball leave nothing outside them to test: such a draw
-        // is rejected, not passed (proptest fails if too many are).
-        prop_assume!(outside > 0);
+        prop_assert!(outside > 0);
     }
 }
 
