@@ -112,6 +112,10 @@ pub(super) struct EndLanes {
     pub(super) end_hi: L,
 }
 
+/// How many terms the lane loops of point values take a pass at a time (their scratch, on
+/// the stack).
+const BLOCK: usize = 32;
+
 /// `if c { x } else { y }`, written so that it compiles to a blend.
 #[inline(always)]
 fn select(c: bool, x: f64, y: f64) -> f64 {
@@ -684,13 +688,7 @@ impl<S: TermShape> TermSum<S> {
         j: usize,
     ) -> (L, L) {
         let (x, mag) = (points.x[j], points.mag[j]);
-        let chunk = |v: &[f64]| -> L { v[c * LANES..(c + 1) * LANES].try_into().unwrap() };
-        let (xs, ys, zs, inv) = (
-            chunk(&self.xs),
-            chunk(&self.ys),
-            chunk(&self.zs),
-            chunk(&self.inv_unit),
-        );
+        let (xs, ys, zs, inv) = self.centre_lanes(c * LANES);
         let (mut lo, mut hi) = ([0.0; LANES], [0.0; LANES]);
         for l in 0..LANES {
             let (rx, ry, rz) = (x.x - xs[l], x.y - ys[l], x.z - zs[l]);
@@ -767,6 +765,18 @@ impl<S: TermShape> TermSum<S> {
         (lanes, ends)
     }
 
+    /// The centres' coordinates and the inverse units of the [`LANES`] terms from `base`.
+    #[inline(always)]
+    fn centre_lanes(&self, base: usize) -> (L, L, L, L) {
+        let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
+        (
+            chunk(&self.xs),
+            chunk(&self.ys),
+            chunk(&self.zs),
+            chunk(&self.inv_unit),
+        )
+    }
+
     /// [`TermSum::segment_arg`] for the terms `base..base + LANES` (indices past the end
     /// repeat the last term), without branches so that the lanes vectorise. Every operation
     /// is the scalar path's, in the same order, so where every bound is finite the results
@@ -775,13 +785,7 @@ impl<S: TermShape> TermSum<S> {
     fn segment_lanes(&self, base: usize, seg: &Segment) -> (ArgLanes, EndLanes) {
         let (a, b, vv, speed) = (seg.a, seg.b, seg.vv, seg.speed);
         let (o, v) = (seg.ray.origin, seg.ray.dir);
-        let chunk = |xs: &[f64]| -> L { xs[base..base + LANES].try_into().unwrap() };
-        let (xs, ys, zs, inv) = (
-            chunk(&self.xs),
-            chunk(&self.ys),
-            chunk(&self.zs),
-            chunk(&self.inv_unit),
-        );
+        let (xs, ys, zs, inv) = self.centre_lanes(base);
         let wx: L = std::array::from_fn(|l| o.x - xs[l]);
         let wy: L = std::array::from_fn(|l| o.y - ys[l]);
         let wz: L = std::array::from_fn(|l| o.z - zs[l]);
@@ -1181,52 +1185,73 @@ impl<S: TermShape> TermSum<S> {
 
     /// [`TermSum::value_along`] without a complement, [`LANES`] terms at a time into as many
     /// running sums (the same terms as the one-term loop, summed in another order).
+    ///
+    /// In three passes over a block of terms at a time: the arguments and their slopes along
+    /// the ray (a plain loop over the terms, which the compiler vectorises as a loop), the
+    /// shape's values a chunk at a time, and the weighted sums. One pass doing all three a
+    /// chunk at a time came out as scalar code patched with shuffles, 173 instructions a
+    /// chunk of four inverse-power terms.
     #[inline(always)]
     fn value_along_lanes(&self, ray: &Ray, t: f64) -> (f64, f64) {
         let (x, v) = (ray.at(t), ray.dir);
         let (mut f, mut df) = ([0.0; LANES], [0.0; LANES]);
-        for base in (0..self.n).step_by(LANES) {
-            let (r, s, g) = self.point_lanes(base, x);
-            let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
-            let (h, dh) = self.shape.at_lanes(&ps, &s);
-            let ws: L = self.weights[base..base + LANES].try_into().unwrap();
-            // The padding lanes count for nothing (added as 0, not weighted by 0: their h may
-            // be infinite).
-            let live = self.n - base;
-            for l in 0..LANES {
-                // The argument's slope: r·v times the gradient factor, as in `point`.
-                let ds = (r[l].x * v.x + r[l].y * v.y + r[l].z * v.z) * g[l];
-                f[l] += select(l < live, ws[l] * h[l], 0.0);
-                df[l] += select(l < live, ws[l] * dh[l] * ds, 0.0);
+        let (mut s, mut ds) = ([0.0; BLOCK], [0.0; BLOCK]);
+        let padded = self.xs.len();
+        for start in (0..padded).step_by(BLOCK) {
+            let m = BLOCK.min(padded - start);
+            self.args_block(start, x, v, &mut s[..m], &mut ds[..m]);
+            for c in (0..m).step_by(LANES) {
+                let base = start + c;
+                let sc: L = s[c..c + LANES].try_into().unwrap();
+                let dsc: L = ds[c..c + LANES].try_into().unwrap();
+                let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
+                let (h, dh) = self.shape.at_lanes(&ps, &sc);
+                let ws: L = self.weights[base..base + LANES].try_into().unwrap();
+                let wh: L = std::array::from_fn(|l| ws[l] * h[l]);
+                let wdh: L = std::array::from_fn(|l| ws[l] * dh[l] * dsc[l]);
+                // The padding lanes count for nothing (added as 0, not weighted by 0: their
+                // h may be infinite).
+                if base + LANES <= self.n {
+                    for l in 0..LANES {
+                        f[l] += wh[l];
+                        df[l] += wdh[l];
+                    }
+                } else {
+                    let live = self.n - base;
+                    for l in 0..LANES {
+                        f[l] += select(l < live, wh[l], 0.0);
+                        df[l] += select(l < live, wdh[l], 0.0);
+                    }
+                }
             }
         }
         (f.iter().sum::<f64>() + self.offset, df.iter().sum())
     }
 
-    /// [`TermSum::point`] for the [`LANES`] terms from `base` at once: the offsets x − p_i,
-    /// the arguments and the gradient factors.
+    /// The arguments `s` at `x` of the terms from `start` (as many as `s` holds) and their
+    /// slopes `ds` along `v` (r·v times the gradient factor, as in [`TermSum::point`]).
     #[inline(always)]
-    fn point_lanes(&self, base: usize, x: DVec3) -> ([DVec3; LANES], L, L) {
-        let chunk = |v: &[f64]| -> L { v[base..base + LANES].try_into().unwrap() };
-        let (xs, ys, zs, inv) = (
-            chunk(&self.xs),
-            chunk(&self.ys),
-            chunk(&self.zs),
-            chunk(&self.inv_unit),
+    fn args_block(&self, start: usize, x: DVec3, v: DVec3, s: &mut [f64], ds: &mut [f64]) {
+        let m = s.len();
+        let (xs, ys, zs) = (
+            &self.xs[start..start + m],
+            &self.ys[start..start + m],
+            &self.zs[start..start + m],
         );
-        let (mut r, mut s, mut g) = ([DVec3::ZERO; LANES], [0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            r[l] = DVec3::new(x.x - xs[l], x.y - ys[l], x.z - zs[l]);
-            let rr = r[l].x * r[l].x + r[l].y * r[l].y + r[l].z * r[l].z;
-            (s[l], g[l]) = match S::ARG {
+        let (inv, ds) = (&self.inv_unit[start..start + m], &mut ds[..m]);
+        for i in 0..m {
+            let (rx, ry, rz) = (x.x - xs[i], x.y - ys[i], x.z - zs[i]);
+            let rr = rx * rx + ry * ry + rz * rz;
+            let (si, g) = match S::ARG {
                 Arg::Distance => {
                     let u = rr.sqrt();
-                    (u * inv[l], inv[l] / u)
+                    (u * inv[i], inv[i] / u)
                 }
-                Arg::SquaredDistance => (rr * inv[l], 2.0 * inv[l]),
+                Arg::SquaredDistance => (rr * inv[i], 2.0 * inv[i]),
             };
+            s[i] = si;
+            ds[i] = (rx * v.x + ry * v.y + rz * v.z) * g;
         }
-        (r, s, g)
     }
 
     /// The sum at `x` (plain f64).
@@ -1251,23 +1276,56 @@ impl<S: TermShape> TermSum<S> {
     /// orthographic view for.
     #[inline(always)]
     fn gradient_lanes(&self, x: DVec3) -> DVec3 {
-        let (mut gx, mut gy, mut gz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-        for base in (0..self.n).step_by(LANES) {
-            let (r, s, g) = self.point_lanes(base, x);
-            let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
-            let ws: L = self.weights[base..base + LANES].try_into().unwrap();
-            let (_, dh) = self.shape.at_lanes(&ps, &s);
-            // The padding lanes count for nothing, as in `value_along_lanes`.
-            let live = self.n - base;
-            for l in 0..LANES {
-                let k = ws[l] * dh[l] * g[l];
-                gx[l] += select(l < live, r[l].x * k, 0.0);
-                gy[l] += select(l < live, r[l].y * k, 0.0);
-                gz[l] += select(l < live, r[l].z * k, 0.0);
-            }
+        let mut g = [[0.0; LANES]; 3];
+        let full = self.n / LANES * LANES;
+        for base in (0..full).step_by(LANES) {
+            self.gradient_chunk(base, LANES, x, &mut g);
         }
+        if full < self.n {
+            self.gradient_chunk(full, self.n - full, x, &mut g);
+        }
+        let [gx, gy, gz] = g;
         let grad = DVec3::new(gx.iter().sum(), gy.iter().sum(), gz.iter().sum());
         DVec3::select(grad.is_finite_mask(), grad, DVec3::ZERO)
+    }
+
+    /// Adds the gradient at `x` of the chunk from `base`, whose first `live` lanes hold terms,
+    /// to the running sums `g` (by coordinate); the padding lanes count for nothing, as in
+    /// [`TermSum::value_along_lanes`]. Called for the full chunks with `live` the constant
+    /// [`LANES`], so that, inlined, their lanes carry no mask (a mask a lane compiled to a
+    /// branch a lane, which kept every lane scalar). Unlike the values', this loop is
+    /// cheapest as one pass a chunk (callgrind, `grid64`'s orthographic view: 38 M
+    /// instructions for the normals, against 52 M in passes over a block).
+    #[inline(always)]
+    fn gradient_chunk(&self, base: usize, live: usize, x: DVec3, g: &mut [L; 3]) {
+        let (xs, ys, zs, inv) = self.centre_lanes(base);
+        // One step a loop, each one vector operation.
+        let rx: L = std::array::from_fn(|l| x.x - xs[l]);
+        let ry: L = std::array::from_fn(|l| x.y - ys[l]);
+        let rz: L = std::array::from_fn(|l| x.z - zs[l]);
+        let rr: L = std::array::from_fn(|l| rx[l] * rx[l] + ry[l] * ry[l] + rz[l] * rz[l]);
+        let (s, gf): (L, L) = match S::ARG {
+            Arg::Distance => {
+                let u: L = std::array::from_fn(|l| rr[l].sqrt());
+                (
+                    std::array::from_fn(|l| u[l] * inv[l]),
+                    std::array::from_fn(|l| inv[l] / u[l]),
+                )
+            }
+            Arg::SquaredDistance => (
+                std::array::from_fn(|l| rr[l] * inv[l]),
+                std::array::from_fn(|l| 2.0 * inv[l]),
+            ),
+        };
+        let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
+        let ws: L = self.weights[base..base + LANES].try_into().unwrap();
+        let (_, dh) = self.shape.at_lanes(&ps, &s);
+        let k: L = std::array::from_fn(|l| ws[l] * dh[l] * gf[l]);
+        for l in 0..LANES {
+            g[0][l] += select(l < live, rx[l] * k[l], 0.0);
+            g[1][l] += select(l < live, ry[l] * k[l], 0.0);
+            g[2][l] += select(l < live, rz[l] * k[l], 0.0);
+        }
     }
 
     /// The gradient at `x` of the terms `visit` names (it calls its argument with each term's
