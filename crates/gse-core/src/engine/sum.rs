@@ -2179,6 +2179,68 @@ mod tests {
         }
     }
 
+    /// The value and slope along a ray in lanes are the one-term loop's sums in another
+    /// order: within the reordering's rounding (2n·u of the terms' magnitudes) of them, for
+    /// sums of every length (blocks of every fill; padding lanes count for nothing), and the
+    /// same bits in every vector build.
+    #[test]
+    fn the_values_along_a_ray_in_lanes_are_the_one_term_sums() {
+        fn check<S: TermShape>(sum: &TermSum<S>, ray: &Ray, t: f64) {
+            let got = sum.value_along(ray, t);
+            let x = ray.at(t);
+            let (mut f, mut df, mut mag_f, mut mag_df) = (sum.offset, 0.0, sum.offset.abs(), 0.0);
+            for i in 0..sum.len() {
+                let (r, s, g) = sum.point(i, x);
+                let (h, dh) = sum.shape.at(sum.params[i], s);
+                let (fi, dfi) = (
+                    sum.weights[i] * h,
+                    sum.weights[i] * dh * (r.dot(ray.dir) * g),
+                );
+                (f, df) = (f + fi, df + dfi);
+                (mag_f, mag_df) = (mag_f + fi.abs(), mag_df + dfi.abs());
+            }
+            let n = sum.len() as f64 + 1.0;
+            let near = |a: f64, b: f64, mag: f64| (a - b).abs() <= 2.0 * n * U * mag + 1e-300;
+            assert!(
+                near(got.0, f, mag_f) && near(got.1, df, mag_df),
+                "{got:?} against {:?} at t = {t} along {ray:?}",
+                (f, df)
+            );
+            let builds = simd::every_build(
+                #[inline(always)]
+                || sum.value_along(ray, t),
+            );
+            for wide in &builds[1..] {
+                assert_eq!(
+                    [wide.0.to_bits(), wide.1.to_bits()],
+                    [got.0.to_bits(), got.1.to_bits()]
+                );
+            }
+        }
+        let mut rng = SplitMix64::new(17);
+        for case in 0..400 {
+            let scale = 10f64.powf(rng.range(-2.0, 4.0));
+            let n = 1 + case % 100;
+            let (ray, t) = segment(&mut rng, scale, [1.5, 5.0, 1e4][case % 3]);
+            let t = rng.range(t.lo(), t.hi());
+            check(
+                &TermSum::new(InversePower::new(3.0), 0.0, terms(&mut rng, n, scale, ())),
+                &ray,
+                t,
+            );
+            check(
+                &TermSum::new(Linear, 0.5, terms(&mut rng, n, scale, ())),
+                &ray,
+                t,
+            );
+            check(
+                &TermSum::new(WyvillTerm, 0.5, terms(&mut rng, n, scale, ())),
+                &ray,
+                t,
+            );
+        }
+    }
+
     /// A segment through a gravity point: h' is unbounded there and the slope's range holds
     /// 0, so a lane meets 0 · ∞ and takes the scalar special case. The sum must be the
     /// sequential scalar sum's, up to the order of the additions.
