@@ -191,6 +191,14 @@ pub fn widen_by(x: f64, rel: f64, abs: f64, up: bool) -> f64 {
     if up { x + e } else { x - e }
 }
 
+/// `if c { x } else { y }`, written so that it compiles to a blend. Lane loops choose with it
+/// (and test with `&`, not `&&`) so that each step stays one vector operation: a branch a lane
+/// keeps every lane scalar.
+#[inline(always)]
+pub(crate) fn select(c: bool, x: f64, y: f64) -> f64 {
+    if c { x } else { y }
+}
+
 /// +∞ as f64::MAX when moving down, −∞ as −f64::MAX when moving up; anything else (NaN too)
 /// as it is.
 #[inline(always)]

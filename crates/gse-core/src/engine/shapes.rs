@@ -38,8 +38,11 @@
 //!   is an exact doubling of m: within u. Both are widened by 4u relative and 2⁻¹⁰⁷⁴ absolute
 //!   (an m² that underflows), then one ulp.
 
-use super::shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape, finite_side, widen, widen_by};
+use super::shape::{
+    Arg, LANES, LaneRanges, Lanes, Span, TermShape, finite_side, select, widen, widen_by,
+};
 use gse_interval::LIBM_ULPS;
+use std::array::from_fn;
 
 /// The unit roundoff, 2⁻⁵³.
 pub(crate) const U: f64 = f64::EPSILON * 0.5;
@@ -255,26 +258,20 @@ impl InversePower {
             (h, dh, err)
         };
         let ((ha, da, ea), (hb, db, eb)) = (at(lo), at(hi));
-        let mut out = LaneRanges::default();
-        for l in 0..LANES {
-            let (lo, hi) = (lo[l], hi[l]);
-            let (ha, da, ea, hb, db, eb) = (ha[l], da[l], ea[l], hb[l], db[l], eb[l]);
-            let peak = lo < self.peak && self.peak < hi;
-            let trough = lo < self.trough && self.trough < hi;
-            let h_max = if peak { self.h_peak } else { ha.max(hb) };
-            let abs = ea.max(eb);
-            let d_min = if trough { self.dh_trough.0 } else { da.min(db) };
-            let abs_min = if trough {
-                abs.max(self.dh_trough.1)
-            } else {
-                abs
-            };
-            out.h_lo[l] = self.down(ha.min(hb), 0.0);
-            out.h_hi[l] = self.up(h_max, 0.0);
-            out.dh_lo[l] = self.down(d_min, abs_min);
-            out.dh_hi[l] = self.up(da.max(db), abs);
+        // The hull, one step a loop (a loop doing all of it a lane at a time compiled to
+        // branches a lane).
+        let peak = |l: usize| (lo[l] < self.peak) & (self.peak < hi[l]);
+        let trough = |l: usize| (lo[l] < self.trough) & (self.trough < hi[l]);
+        let h_max: Lanes = from_fn(|l| select(peak(l), self.h_peak, ha[l].max(hb[l])));
+        let abs: Lanes = from_fn(|l| ea[l].max(eb[l]));
+        let d_min: Lanes = from_fn(|l| select(trough(l), self.dh_trough.0, da[l].min(db[l])));
+        let abs_min: Lanes = from_fn(|l| select(trough(l), abs[l].max(self.dh_trough.1), abs[l]));
+        LaneRanges {
+            h_lo: from_fn(|l| self.down(ha[l].min(hb[l]), 0.0)),
+            h_hi: from_fn(|l| self.up(h_max[l], 0.0)),
+            dh_lo: from_fn(|l| self.down(d_min[l], abs_min[l])),
+            dh_hi: from_fn(|l| self.up(da[l].max(db[l]), abs[l])),
         }
-        out
     }
 
     /// [`TermShape::value_range`] over lanes, with the power s^-k from 1/s by `pow`: h at
@@ -290,14 +287,13 @@ impl InversePower {
             h
         };
         let (ha, hb) = (at(lo), at(hi));
-        let (mut h_lo, mut h_hi) = ([0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            let peak = lo[l] < self.peak && self.peak < hi[l];
-            let h_max = if peak { self.h_peak } else { ha[l].max(hb[l]) };
-            h_lo[l] = self.down(ha[l].min(hb[l]), 0.0);
-            h_hi[l] = self.up(h_max, 0.0);
-        }
-        (h_lo, h_hi)
+        // One step a loop, as in `lanes_with`.
+        let peak = |l: usize| (lo[l] < self.peak) & (self.peak < hi[l]);
+        let h_max: Lanes = from_fn(|l| select(peak(l), self.h_peak, ha[l].max(hb[l])));
+        (
+            from_fn(|l| self.down(ha[l].min(hb[l]), 0.0)),
+            from_fn(|l| self.up(h_max[l], 0.0)),
+        )
     }
 
     /// x widened down by the relative term error and an absolute error `abs`. `term_err` is

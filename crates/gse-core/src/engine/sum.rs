@@ -62,7 +62,7 @@
 // Lane loops index several arrays by the lane, on purpose: each becomes one vector operation.
 #![allow(clippy::needless_range_loop)]
 
-use super::shape::{Arg, LANES, LaneRanges, Lanes as L, Span, TermShape, widen};
+use super::shape::{Arg, LANES, LaneRanges, Lanes as L, Span, TermShape, select, widen};
 use super::shapes::U;
 use super::slab::FrustumSlab;
 use super::wide::W;
@@ -115,12 +115,6 @@ pub(super) struct EndLanes {
 /// How many terms the lane loops of point values take a pass at a time (their scratch, on
 /// the stack).
 const BLOCK: usize = 32;
-
-/// `if c { x } else { y }`, written so that it compiles to a blend.
-#[inline(always)]
-fn select(c: bool, x: f64, y: f64) -> f64 {
-    if c { x } else { y }
-}
 
 /// One term: a centre, its weight, its unit (d, or R² for atoms) and the shape's parameter.
 #[derive(Clone, Copy, Debug)]
