@@ -1133,13 +1133,20 @@ impl<S: TermShape> TermSum<S> {
     #[inline]
     pub(super) fn point(&self, i: usize, x: DVec3) -> (DVec3, f64, f64) {
         let r = self.offset_of(i, x);
-        let inv = self.inv_unit[i];
+        let (s, g) = Self::arg_at(r.length_squared(), self.inv_unit[i]);
+        (r, s, g)
+    }
+
+    /// The argument and the gradient factor of [`TermSum::point`] from |x − c_i|² and the
+    /// term's inverse unit (the one formula of every point path, scalar or in lanes).
+    #[inline(always)]
+    fn arg_at(rr: f64, inv: f64) -> (f64, f64) {
         match S::ARG {
             Arg::Distance => {
-                let u = r.length();
-                (r, u * inv, inv / u)
+                let u = rr.sqrt();
+                (u * inv, inv / u)
             }
-            Arg::SquaredDistance => (r, r.length_squared() * inv, 2.0 * inv),
+            Arg::SquaredDistance => (rr * inv, 2.0 * inv),
         }
     }
 
@@ -1235,14 +1242,7 @@ impl<S: TermShape> TermSum<S> {
         let (inv, ds) = (&self.inv_unit[start..start + m], &mut ds[..m]);
         for i in 0..m {
             let (rx, ry, rz) = (x.x - xs[i], x.y - ys[i], x.z - zs[i]);
-            let rr = rx * rx + ry * ry + rz * rz;
-            let (si, g) = match S::ARG {
-                Arg::Distance => {
-                    let u = rr.sqrt();
-                    (u * inv[i], inv[i] / u)
-                }
-                Arg::SquaredDistance => (rr * inv[i], 2.0 * inv[i]),
-            };
+            let (si, g) = Self::arg_at(rx * rx + ry * ry + rz * rz, inv[i]);
             s[i] = si;
             ds[i] = (rx * v.x + ry * v.y + rz * v.z) * g;
         }
@@ -1298,19 +1298,8 @@ impl<S: TermShape> TermSum<S> {
         let ry: L = std::array::from_fn(|l| x.y - ys[l]);
         let rz: L = std::array::from_fn(|l| x.z - zs[l]);
         let rr: L = std::array::from_fn(|l| rx[l] * rx[l] + ry[l] * ry[l] + rz[l] * rz[l]);
-        let (s, gf): (L, L) = match S::ARG {
-            Arg::Distance => {
-                let u: L = std::array::from_fn(|l| rr[l].sqrt());
-                (
-                    std::array::from_fn(|l| u[l] * inv[l]),
-                    std::array::from_fn(|l| inv[l] / u[l]),
-                )
-            }
-            Arg::SquaredDistance => (
-                std::array::from_fn(|l| rr[l] * inv[l]),
-                std::array::from_fn(|l| 2.0 * inv[l]),
-            ),
-        };
+        let s: L = std::array::from_fn(|l| Self::arg_at(rr[l], inv[l]).0);
+        let gf: L = std::array::from_fn(|l| Self::arg_at(rr[l], inv[l]).1);
         let ps: [S::Param; LANES] = self.params[base..base + LANES].try_into().unwrap();
         let ws: L = self.weights[base..base + LANES].try_into().unwrap();
         let (_, dh) = self.shape.at_lanes(&ps, &s);
