@@ -351,6 +351,12 @@ pub struct Gathered {
 }
 
 impl Gathered {
+    /// Whether no ray the cone holds meets any of the hierarchy's balls at all: none was
+    /// gathered, and none was left out.
+    pub fn meets_nothing(&self) -> bool {
+        self.tree.is_empty() && self.complete_to == f64::INFINITY
+    }
+
     /// The ray parameter up to which `ray`, which `cone` (the cone gathered for) holds, meets
     /// no ball that was left out: ∞ when none was.
     pub fn reach(&self, cone: &Cone, ray: &Ray) -> f64 {
@@ -548,6 +554,27 @@ mod tests {
             }
         }
         assert!(gathered * 4 < total, "{gathered} of {total} gathered");
+    }
+
+    /// A cone that meets nothing says so; one that gathers none of the balls it meets because
+    /// it may keep none (cut short at 0) does not, nor does one that gathers some.
+    #[test]
+    fn only_a_cone_that_meets_no_ball_meets_nothing() {
+        let balls = random_balls(500, 5);
+        let tree = BallTree::new(&balls);
+        let eye = DVec3::new(0.0, 0.0, 40.0);
+        let corners = |forward: DVec3| {
+            let (right, up) = forward.any_orthonormal_pair();
+            [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)]
+                .map(|(u, v): (f64, f64)| (forward + (right * u + up * v) * 0.01).normalize())
+        };
+        let away = Cone::around(eye, DVec3::Z, &corners(DVec3::Z)).unwrap();
+        assert!(tree.gather_in_cone(&away, usize::MAX).meets_nothing());
+        let towards = Cone::around(eye, -DVec3::Z, &corners(-DVec3::Z)).unwrap();
+        let all = tree.gather_in_cone(&towards, usize::MAX);
+        assert!(!all.tree.is_empty() && !all.meets_nothing());
+        let none_kept = tree.gather_in_cone(&towards, 0);
+        assert!(none_kept.tree.is_empty() && !none_kept.meets_nothing());
     }
 
     /// A cone that gathers only the first few balls by depth: up to its reach, each held ray

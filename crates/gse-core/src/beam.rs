@@ -42,6 +42,17 @@ pub struct Cone {
     spread: f64,
     axis: DVec3,
     half_angle: f64,
+    /// tan θ a little shrunk, for [`Cone::holds`]' quick test: [`inside_tan`].
+    inside_tan: f64,
+}
+
+/// Relative shrinking of tan θ in [`Cone::holds`]' quick test.
+const INSIDE_SHRINK: f64 = 1e-12;
+
+/// tan θ shrunk by [`INSIDE_SHRINK`], so that a direction the quick test accepts is within θ
+/// of the axis whatever the rounding (see [`Cone::holds`]).
+fn inside_tan(half_angle: f64) -> f64 {
+    half_angle.tan() * (1.0 - INSIDE_SHRINK)
 }
 
 /// The angle between `a` and `b`, in [0, π], well conditioned everywhere.
@@ -63,6 +74,7 @@ impl Cone {
             spread: 0.0,
             axis,
             half_angle,
+            inside_tan: inside_tan(half_angle),
         })
     }
 
@@ -89,10 +101,24 @@ impl Cone {
 
     /// Whether `ray` is one of the cone's rays: it starts within the spread of the apex (at the
     /// apex for a cone without spread), and its direction is within the half-angle of the axis.
+    ///
+    /// Most rays of a bundle lie well inside its cone, and a quick test without `atan2`
+    /// accepts those: with c = |a × d|² and p = a · d, p > 0 and c ≤ (p·T)² for T = tan θ
+    /// (1 − 10⁻¹²). The computed c and p are within a few ulps of |a||d| of the exact ones
+    /// (each an absolute error, which moves the angle atan2(√c, p) by a few ulps of a radian
+    /// at any angle: the same conditioning as `atan2`'s), tan and the products add a few
+    /// relative ulps to T, and 10⁻¹² of tan θ is far more than those: an accepted direction's
+    /// exact angle is within θ plus a few ulps, inside the ε of the module docs. The rest take
+    /// the angle itself. (`quick_and_full_tests_agree_but_at_the_rim` holds the two to one
+    /// another.)
     pub fn holds(&self, ray: &Ray) -> bool {
-        (ray.origin - self.apex).length() <= self.spread
-            && ray.dir != DVec3::ZERO
-            && angle(self.axis, ray.dir) <= self.half_angle
+        if (ray.origin - self.apex).length() > self.spread || ray.dir == DVec3::ZERO {
+            return false;
+        }
+        let p = self.axis.dot(ray.dir);
+        let q = p * self.inside_tan;
+        (p > 0.0 && self.axis.cross(ray.dir).length_squared() <= q * q)
+            || angle(self.axis, ray.dir) <= self.half_angle
     }
 
     /// The apex.
@@ -157,6 +183,51 @@ mod tests {
             Cone::around(DVec3::ZERO, axis, &[-axis]).is_none(),
             "too wide"
         );
+    }
+
+    /// The quick test of [`Cone::holds`] against the angle itself, for cones from 10⁻⁹ rad to
+    /// nearly π/2 wide: directions a relative 10⁻⁹ (and 10⁻¹² rad) outside the rim are never
+    /// held (a quick test that accepts them — T grown — fails here), and those as far inside
+    /// always are, by the quick test; and at the rim, ulps apart, the quick test accepts no
+    /// direction the angle rejects (with tan θ not shrunk it does).
+    #[test]
+    fn quick_and_full_tests_agree_but_at_the_rim() {
+        let mut rng = SplitMix64::new(11);
+        for case in 0..20_000 {
+            let axis = at_angle(DVec3::Z, rng.range(0.0, 3.0), rng.range(0.0, 6.3));
+            let theta = 10f64.powf(rng.range(-9.0, 0.19));
+            let rim = at_angle(axis, theta, rng.range(0.0, 6.3));
+            let cone = Cone::around(DVec3::ZERO, axis, &[rim]).unwrap();
+            let scale = 10f64.powi(case % 9 - 4);
+            let turn = rng.range(0.0, 6.3);
+            let outside = at_angle(axis, cone.half_angle * (1.0 + 1e-9) + 1e-12, turn) * scale;
+            let inside = at_angle(axis, cone.half_angle * (1.0 - 1e-9) - 1e-12, turn) * scale;
+            assert!(
+                !cone.holds(&Ray::new(DVec3::ZERO, outside)),
+                "θ = {theta:e}: a direction outside is held"
+            );
+            assert!(
+                cone.holds(&Ray::new(DVec3::ZERO, inside)),
+                "θ = {theta:e}: a direction inside is not held"
+            );
+            let quick = |d: DVec3| {
+                let p = axis.dot(d);
+                let q = p * cone.inside_tan;
+                p > 0.0 && axis.cross(d).length_squared() <= q * q
+            };
+            assert!(
+                quick(inside),
+                "θ = {theta:e}: the quick test takes a direction 10⁻⁹ inside"
+            );
+            // At the rim, ulps apart: the quick test is never looser than the angle itself.
+            for j in -16..=16 {
+                let d = at_angle(axis, cone.half_angle * (1.0 + f64::from(j) * 1e-15), turn);
+                assert!(
+                    !quick(d) || angle(axis, d) <= cone.half_angle,
+                    "θ = {theta:e}: the quick test takes a direction the angle rejects"
+                );
+            }
+        }
     }
 
     /// Rays at the rim of cones of many widths and distances, and balls that the rays only

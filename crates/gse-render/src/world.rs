@@ -150,6 +150,9 @@ pub struct Scratch {
 struct Focus {
     cone: Cone,
     among: Vec<Option<Gathered>>,
+    /// Every object gathered for the cone, and none has a ball its rays may meet: each
+    /// object's trace below would find no chord to search, so a ray the cone holds misses.
+    meets_nothing: bool,
 }
 
 /// All objects, and the extent that holds them.
@@ -236,24 +239,29 @@ impl World {
     pub fn focus(&self, cones: &[Cone], scratch: &mut Scratch) {
         scratch.focus.clear();
         scratch.focus.extend(cones.iter().map(|&cone| {
+            let among: Vec<Option<Gathered>> = self
+                .objects
+                .iter()
+                .map(|o| {
+                    // A region's balls only where they are few: a tile's walk of a large
+                    // hierarchy (random1000's 128k cells) costs more than its rays save.
+                    o.root
+                        .gather_in_cone(&cone, GATHERED)
+                        .or_else(|| match &o.region {
+                            Region::Proven(b) if b.balls().len() <= GATHERED => {
+                                Some(b.gather_in_cone(&cone, GATHERED))
+                            }
+                            _ => None,
+                        })
+                })
+                .collect();
+            let meets_nothing = among
+                .iter()
+                .all(|g| g.as_ref().is_some_and(Gathered::meets_nothing));
             Focus {
                 cone,
-                among: self
-                    .objects
-                    .iter()
-                    .map(|o| {
-                        // A region's balls only where they are few: a tile's walk of a large
-                        // hierarchy (random1000's 128k cells) costs more than its rays save.
-                        o.root
-                            .gather_in_cone(&cone, GATHERED)
-                            .or_else(|| match &o.region {
-                                Region::Proven(b) if b.balls().len() <= GATHERED => {
-                                    Some(b.gather_in_cone(&cone, GATHERED))
-                                }
-                                _ => None,
-                            })
-                    })
-                    .collect(),
+                among,
+                meets_nothing,
             }
         }));
     }
@@ -277,6 +285,9 @@ impl World {
             scratch.local.resize_with(self.objects.len(), || None);
         }
         let focus = scratch.focus.iter().position(|f| f.cone.holds(ray));
+        if focus.is_some_and(|k| scratch.focus[k].meets_nothing) {
+            return None;
+        }
         for (i, o) in self.objects.iter().enumerate() {
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
