@@ -8,9 +8,11 @@
 //! origin (every blob inside), 512² (`GSE_BENCH_SIZE`), no shadows. Fidget renders a voxel
 //! image of 512 depth steps (depth and normal a pixel; no sub-voxel roots, no outward
 //! rounding), shaded here by the normal's Lambert term; `gse render` finds each pixel's first
-//! root to 10⁻¹⁴ of the feature size with certified sign changes and shades it. CPU time of
-//! every thread (both use all cores), fastest of `GSE_BENCH_ROUNDS` (5) each, alternating; the
-//! pixels each covers, and how many differ, are printed. Images land in `target/fidget-peer/`.
+//! root to 10⁻¹⁰ of the feature size with certified sign changes and shades it. CPU time of
+//! every thread (both use all cores) a render, from `GSE_BENCH_REPEAT` (10) renders timed
+//! together (/proc counts in 10 ms ticks), fastest of `GSE_BENCH_ROUNDS` (5) rounds each,
+//! alternating; the pixels each covers, and how many differ, are printed. Images land in
+//! `target/fidget-peer/`.
 //!
 //!     cargo bench -p gse-tests --bench fidget_peer --features fidget-peer
 
@@ -65,6 +67,8 @@ fn axes(camera: &Camera) -> (DVec3, DVec3, DVec3) {
 fn main() {
     let size = env_or::<u32>("GSE_BENCH_SIZE", 512);
     let rounds = env_or::<u32>("GSE_BENCH_ROUNDS", 5).max(1);
+    // Renders per timing: /proc counts CPU time in 10 ms ticks, an eighth of one render here.
+    let repeat = env_or::<u32>("GSE_BENCH_REPEAT", 10).max(1);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = root.join("../target/fidget-peer");
     std::fs::create_dir_all(&out).expect("output folder");
@@ -106,32 +110,39 @@ fn main() {
     let (mut gse_image, mut fidget_image) = (None, None);
     for _ in 0..rounds {
         let start = cpu_seconds().0;
-        let (fb, _) = Renderer::new(&scene, options)
-            .render(&|_, _| {}, &AtomicBool::new(false))
-            .expect("not cancelled");
-        t_gse = t_gse.min(cpu_seconds().0 - start);
-        gse_image = Some(fb);
+        for _ in 0..repeat {
+            let (fb, _) = Renderer::new(&scene, options)
+                .render(&|_, _| {}, &AtomicBool::new(false))
+                .expect("not cancelled");
+            gse_image = Some(fb);
+        }
+        t_gse = t_gse.min((cpu_seconds().0 - start) / f64::from(repeat));
 
         let start = cpu_seconds().0;
-        let geometry = config.run(shape.clone()).expect("not cancelled");
-        // Shading: the normal's Lambert term towards a light over the viewer's shoulder.
-        let light = nalgebra::Vector3::new(-0.4f32, 0.6, 0.7).normalize();
-        let shaded: Vec<u8> = geometry
-            .iter()
-            .map(|p| {
-                if p.depth == 0.0 {
-                    return 0;
-                }
-                let n = nalgebra::Vector3::from(p.normal);
-                let len = n.norm();
-                if len > 0.0 {
-                    (255.0 * (n.dot(&light) / len).max(0.0)) as u8
-                } else {
-                    0
-                }
-            })
-            .collect();
-        t_fidget = t_fidget.min(cpu_seconds().0 - start);
+        let (mut geometry, mut shaded) = (None, Vec::new());
+        for _ in 0..repeat {
+            let g = config.run(shape.clone()).expect("not cancelled");
+            // Shading: the normal's Lambert term towards a light over the viewer's shoulder.
+            let light = nalgebra::Vector3::new(-0.4f32, 0.6, 0.7).normalize();
+            shaded = g
+                .iter()
+                .map(|p| {
+                    if p.depth == 0.0 {
+                        return 0;
+                    }
+                    let n = nalgebra::Vector3::from(p.normal);
+                    let len = n.norm();
+                    if len > 0.0 {
+                        (255.0 * (n.dot(&light) / len).max(0.0)) as u8
+                    } else {
+                        0
+                    }
+                })
+                .collect();
+            geometry = Some(g);
+        }
+        t_fidget = t_fidget.min((cpu_seconds().0 - start) / f64::from(repeat));
+        let geometry = geometry.expect("one render");
         fidget_image = Some((
             geometry
                 .iter()
@@ -157,10 +168,12 @@ fn main() {
         .zip(&fidget_hits)
         .filter(|(a, b)| a != b)
         .count();
-    println!("grid64, orthographic, {size}x{size}, no shadows (CPU s, fastest of {rounds}):");
-    println!("  GSE     {t_gse:.2}   {} pixels covered", count(&gse_hits));
     println!(
-        "  Fidget  {t_fidget:.2}   {} pixels covered ({size} depth steps)",
+        "grid64, orthographic, {size}x{size}, no shadows (CPU s a render, fastest of {rounds} rounds of {repeat}):"
+    );
+    println!("  GSE     {t_gse:.3}   {} pixels covered", count(&gse_hits));
+    println!(
+        "  Fidget  {t_fidget:.3}   {} pixels covered ({size} depth steps)",
         count(&fidget_hits)
     );
     println!(

@@ -233,14 +233,14 @@ impl Renderer {
     }
 
     /// The cones of a tile's shadow rays, one per light that some of its hits face.
-    fn shadow_cones(&self, primaries: &[Primary]) -> Vec<Cone> {
+    fn shadow_cones(&self, hits: &[(usize, Primary)]) -> Vec<Cone> {
         let (mut origins, mut dirs) = (Vec::new(), Vec::new());
         self.lights
             .iter()
             .filter_map(|light| {
                 origins.clear();
                 dirs.clear();
-                for (_, s) in primaries.iter().filter_map(|p| p.hit.as_ref()) {
+                for (_, s) in hits.iter().filter_map(|(_, p)| p.hit.as_ref()) {
                     if let Some((ray, _)) = shadow_ray(&self.world, light, s) {
                         origins.push(ray.origin);
                         dirs.push(ray.dir);
@@ -255,8 +255,8 @@ impl Renderer {
     /// sample at the block's centre fills the block) for a quick progressive pass.
     ///
     /// The tile's primary rays are traced first, with only the atoms their cone may meet
-    /// ([`World::focus`]); then their shadow rays, with only the atoms that the cone of the
-    /// shadow rays towards each light may meet.
+    /// ([`World::focus`]), a miss filling its block at once; then the hits' shadow rays, with
+    /// only the atoms that the cone of the shadow rays towards each light may meet.
     pub fn render_tile(
         &self,
         tile: Tile,
@@ -275,34 +275,42 @@ impl Renderer {
             .step_by(step as usize)
             .flat_map(|by| (0..tile.w).step_by(step as usize).map(move |bx| (bx, by)))
             .collect();
-        let mut primaries = Vec::with_capacity(blocks.len());
-        for &(bx, by) in &blocks {
+        let mut pixels = vec![Pixel::background(self.background); (tile.w * tile.h) as usize];
+        // Fills block `k` with `p`.
+        let fill = |pixels: &mut [Pixel], k: usize, p: Pixel| {
+            let (bx, by) = blocks[k];
+            let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
+            for yy in by..by + bh {
+                let row = (yy * tile.w) as usize;
+                pixels[row + bx as usize..row + (bx + bw) as usize].fill(p);
+            }
+        };
+        let mut hits = Vec::new();
+        for (k, &(bx, by)) in blocks.iter().enumerate() {
             if bx == 0 && cancel.load(Ordering::Relaxed) {
                 return Err(Cancelled);
             }
             let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
             let cx = f64::from(tile.x + bx) + 0.5 * f64::from(bw);
             let cy = f64::from(tile.y + by) + 0.5 * f64::from(bh);
-            primaries.push(self.primary(cx, cy, &mut c, &mut scratch));
+            let primary = self.primary(cx, cy, &mut c, &mut scratch);
+            if primary.hit.is_some() {
+                hits.push((k, primary));
+            } else if primary.enclosures > 0 {
+                fill(&mut pixels, k, self.finish(&primary, &mut c, &mut scratch));
+            }
         }
         let shadow_cones = if self.options.shadows {
-            self.shadow_cones(&primaries)
+            self.shadow_cones(&hits)
         } else {
             Vec::new()
         };
         self.world.focus(&shadow_cones, &mut scratch);
-        let mut pixels = vec![Pixel::background(self.background); (tile.w * tile.h) as usize];
-        for (&(bx, by), primary) in blocks.iter().zip(&primaries) {
-            if bx == 0 && cancel.load(Ordering::Relaxed) {
+        for (k, primary) in &hits {
+            if cancel.load(Ordering::Relaxed) {
                 return Err(Cancelled);
             }
-            let p = self.finish(primary, &mut c, &mut scratch);
-            let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
-            for yy in by..by + bh {
-                for xx in bx..bx + bw {
-                    pixels[(yy * tile.w + xx) as usize] = p;
-                }
-            }
+            fill(&mut pixels, *k, self.finish(primary, &mut c, &mut scratch));
         }
         Ok(TileResult {
             tile,
@@ -379,6 +387,55 @@ mod tests {
     fn grid_scene() -> Scene {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/grid64.toml");
         Scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// A tile rendered at full resolution and in coarse passes (blocks of 3 and 4, which do
+    /// not divide the tile: partial blocks at its edges), with shadows: each block holds the
+    /// pixel its centre's sample gives on its own, traced without the tile's cones, misses and
+    /// hits alike.
+    #[test]
+    fn each_block_of_a_tile_is_the_sample_at_its_centre() {
+        let scene = grid_scene();
+        let renderer = Renderer::new(
+            &scene,
+            RenderOptions {
+                width: 64,
+                height: 60,
+                solver: SolverKind::Interval,
+                shadows: true,
+                threads: Some(1),
+                work_cap: RenderOptions::DEFAULT_WORK_CAP,
+            },
+        );
+        let never = AtomicBool::new(false);
+        let (mut hits, mut misses) = (0, 0);
+        for step in [1, 3, 4] {
+            for t in renderer.tiles() {
+                let r = renderer.render_tile(t, step, &never).unwrap();
+                for yy in 0..t.h {
+                    for xx in 0..t.w {
+                        let (bx, by) = (xx / step * step, yy / step * step);
+                        let (bw, bh) = (step.min(t.w - bx), step.min(t.h - by));
+                        let cx = f64::from(t.x + bx) + 0.5 * f64::from(bw);
+                        let cy = f64::from(t.y + by) + 0.5 * f64::from(bh);
+                        let alone = renderer.sample(
+                            cx,
+                            cy,
+                            &mut Counters::default(),
+                            &mut Scratch::default(),
+                        );
+                        let got = r.pixels[(yy * t.w + xx) as usize];
+                        assert_eq!(got, alone, "step {step}, pixel ({xx}, {yy}) of {t:?}");
+                        if got.is_hit() {
+                            hits += 1;
+                        } else {
+                            misses += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(hits > 300 && misses > 300, "{hits} hits, {misses} misses");
     }
 
     #[test]
