@@ -143,6 +143,50 @@ pub struct Scratch {
     /// The last whole sum's enclosure at a segment end that a cell's active set could not
     /// tell the sign of.
     ends: EndMemo,
+    /// Per object, the restricted sums of the cell groups searched lately ([`GroupSums`]).
+    groups: Vec<GroupSums>,
+}
+
+/// How many cell groups' restricted sums [`GroupSums`] keeps per object. On `grid64`'s
+/// orthographic view 1 to 32 slots all save the same (689.5 → 670.9 M instructions): a ray's
+/// runs mostly repeat the last ray's; on `random1000` each slot first filled costs an
+/// allocation a tile, and 2 cost nothing (1,733.7 → 1,733.6 M; 8 slots 1,739.5 M).
+const GROUP_SLOTS: usize = 2;
+
+/// The restricted sums of the cell groups an object's rays were searched with lately,
+/// direct-mapped by group: a tile's rays pass the same few cells one after another, and a
+/// group's sum, once gathered, only needs the bound of what it leaves out set anew for each
+/// run of chords (that bound depends on the ray). Each is keyed by the whole root function's
+/// address and the group: one scratch serves one world at a time (as [`EndMemo`]), so the key
+/// names one set of terms.
+#[derive(Debug, Default)]
+struct GroupSums {
+    slots: [Option<(usize, u32, RootFn)>; GROUP_SLOTS],
+}
+
+impl GroupSums {
+    /// `root` restricted to the cell group `group`'s `active` terms, its enclosures adding
+    /// `left_out`.
+    fn get(&mut self, root: &RootFn, group: u32, active: &[u32], left_out: LeftOut) -> &RootFn {
+        let key = std::ptr::from_ref(root) as usize;
+        let slot = &mut self.slots[group as usize % GROUP_SLOTS];
+        match slot {
+            Some((k, g, sum)) => {
+                if *k == key && *g == group {
+                    sum.set_leaves_out(Some(left_out));
+                } else {
+                    root.restrict_leaving_into(active, Some(left_out), sum);
+                    (*k, *g) = (key, group);
+                }
+                sum
+            }
+            None => {
+                &slot
+                    .insert((key, group, root.restricted_leaving(active, Some(left_out))))
+                    .2
+            }
+        }
+    }
 }
 
 /// A bundle of rays and, per object, the hierarchy of its atoms they may meet.
@@ -476,10 +520,13 @@ fn trace_cells(
     let Scratch {
         segments,
         chords,
-        local,
         ends,
+        groups,
         ..
     } = scratch;
+    if groups.len() <= object {
+        groups.resize_with(object + 1, GroupSums::default);
+    }
     chords.clear();
     cells
         .bounds
@@ -500,7 +547,7 @@ fn trace_cells(
         }
         let (active, frozen) = cells.sums.group(group);
         let left_out = frozen.along(ray, segments);
-        let piece = restricted_in(&mut local[object], root, active, Some(left_out));
+        let piece = groups[object].get(root, group, active, left_out);
         solver.find_near(piece, root, ray, segments, query, ends, c)
     };
     let mut covered = f64::NEG_INFINITY;
@@ -599,4 +646,40 @@ fn trace_pieces(
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// Whatever was asked before — the same group again with another bound, groups that share
+    /// a slot, another root function with the same group — a kept group's sum is the
+    /// restriction made afresh, with the bound asked for now.
+    #[test]
+    fn a_kept_group_sum_is_the_restriction_with_the_bound_asked_now() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/grid64.toml");
+        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let root = RootFn::of(&scene.objects[0].field);
+        let other = RootFn::of(&scene.objects[0].field);
+        let bound = |w: f64| LeftOut::constant(-w, 2.0 * w, 3.0 * w);
+        let mut sums = GroupSums::default();
+        let asks: [(&RootFn, u32, &[u32], f64); 7] = [
+            (&root, 3, &[0, 1, 2], 0.1),
+            (&root, 3, &[0, 1, 2], 0.2),
+            (&root, 5, &[4, 5, 9, 17, 40], 0.3),
+            (&root, 3, &[0, 1, 2], 0.4),
+            (&other, 3, &[7, 8], 0.5),
+            (&root, 3, &[0, 1, 2], 0.6),
+            (&root, 4, &[63], 0.7),
+        ];
+        for (r, group, active, w) in asks {
+            let got = sums.get(r, group, active, bound(w)).clone();
+            assert_eq!(
+                got,
+                r.restricted_leaving(active, Some(bound(w))),
+                "group {group}"
+            );
+        }
+    }
 }

@@ -337,6 +337,13 @@ impl RootFn {
         on_term_sum!(&self.kind, s => s.left_out(), _ => None)
     }
 
+    /// Makes a restriction's enclosures add `left_out` from now on, in place of what they
+    /// added ([`RootFn::restrict_leaving_into`] with the same terms, without gathering them
+    /// again); nothing for a root function without per-atom terms.
+    pub fn set_leaves_out(&mut self, left_out: Option<LeftOut>) {
+        on_term_sum!(&mut self.kind, s => s.set_left_out(left_out), _ => {})
+    }
+
     /// For a root function with [`RootFn::local_chords`], the hierarchy of the atoms some ray
     /// of `cone` may pass through, front to back, about `most` of them
     /// ([`BallTree::gather_in_cone`]); `None` for any other.
