@@ -256,6 +256,7 @@ pub(crate) fn ball_sums(g: &PowerSum, balls: &[Ball]) -> Option<CellSums> {
                 gradient: 0.0,
                 centre: c,
                 slope,
+                curvature: f64::INFINITY,
             };
             Frozen::first_order(at_centre, m, e, rho)
         };

@@ -139,6 +139,7 @@ impl Frozen {
             lo: self.at_centre.lo - rest,
             hi: self.at_centre.hi + rest,
             gradient: (self.at_centre.gradient + m * rho + e) * (1.0 + 1e-12),
+            curvature: m,
             ..self.at_centre
         }
     }

@@ -160,6 +160,10 @@ pub struct LeftOut {
     pub centre: DVec3,
     /// The affine part's slope ĝ (0: a constant bound).
     pub slope: DVec3,
+    /// A bound on the norm of their Hessian wherever this bound holds (∞ where none is
+    /// known): refinement's proof that a point is as close to the root as a Newton step of
+    /// the whole sum would take it, without that sum (`gse-render`'s `refine_near`).
+    pub curvature: f64,
 }
 
 impl LeftOut {
@@ -174,6 +178,7 @@ impl LeftOut {
             gradient,
             centre: DVec3::ZERO,
             slope: DVec3::ZERO,
+            curvature: f64::INFINITY,
         }
     }
 
