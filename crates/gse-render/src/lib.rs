@@ -27,6 +27,8 @@ pub mod renderer;
 pub mod shade;
 pub mod slice;
 pub mod solver;
+#[cfg(test)]
+mod test_scenes;
 pub mod world;
 
 pub use camera::Camera;

@@ -382,11 +382,9 @@ pub fn blit(fb: &mut Framebuffer, r: &TileResult) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
 
     fn grid_scene() -> Scene {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/grid64.toml");
-        Scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
+        crate::test_scenes::bundled("grid64")
     }
 
     /// A tile rendered at full resolution and in coarse passes (blocks of 3 and 4, which do

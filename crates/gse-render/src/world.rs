@@ -651,15 +651,13 @@ fn trace_pieces(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
 
     /// Whatever was asked before — the same group again with another bound, groups that share
     /// a slot, another root function with the same group — a kept group's sum is the
     /// restriction made afresh, with the bound asked for now.
     #[test]
     fn a_kept_group_sum_is_the_restriction_with_the_bound_asked_now() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/grid64.toml");
-        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let scene = crate::test_scenes::bundled("grid64");
         let root = RootFn::of(&scene.objects[0].field);
         let other = RootFn::of(&scene.objects[0].field);
         let bound = |w: f64| LeftOut::constant(-w, 2.0 * w, 3.0 * w);

@@ -233,9 +233,7 @@ mod tests {
     use super::*;
     use glam::DVec3;
     use gse_core::Field;
-    use gse_core::scene::Scene;
     use gse_interval::Interval;
-    use std::path::Path;
 
     /// `grid64`'s balls with their active sets: rays through each ball near a blob, the whole
     /// sum's root on the ray's chord found by bisection, and [`settled`] asked from points at
@@ -247,8 +245,7 @@ mod tests {
     /// vanishes, at a grazing root, which this test does not reach.
     #[test]
     fn a_settled_point_is_one_the_whole_sums_newton_step_would_keep() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/grid64.toml");
-        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let scene = crate::test_scenes::bundled("grid64");
         let field = &scene.objects[0].field;
         let whole = RootFn::of(field);
         let bounds = field.bounds().expect("a proven bound");
