@@ -422,7 +422,12 @@ mod tests {
                             &mut Counters::default(),
                             &mut Scratch::default(),
                         );
-                        let got = r.pixels[(yy * t.w + xx) as usize];
+                        // The enclosures a pixel took depend on where its neighbour in the
+                        // tile hit (the search's guess); what it shows does not.
+                        let got = Pixel {
+                            enclosures: alone.enclosures,
+                            ..r.pixels[(yy * t.w + xx) as usize]
+                        };
                         assert_eq!(got, alone, "step {step}, pixel ({xx}, {yy}) of {t:?}");
                         if got.is_hit() {
                             hits += 1;

@@ -145,6 +145,10 @@ pub struct Scratch {
     ends: EndMemo,
     /// Per object, the restricted sums of the cell groups searched lately ([`GroupSums`]).
     groups: Vec<GroupSums>,
+    /// Per object, the ray parameter where the last ray asked for its first hit met it: the
+    /// next such ray's search looks there first ([`Solver::find`]'s guess). A tile's primary
+    /// rays are traced in order across it, so that is mostly the neighbour's hit.
+    guesses: Vec<Option<f64>>,
 }
 
 /// How many cell groups' restricted sums [`GroupSums`] keeps per object. On `grid64`'s
@@ -327,6 +331,7 @@ impl World {
         let mut best: Option<Hit> = None;
         if scratch.local.len() < self.objects.len() {
             scratch.local.resize_with(self.objects.len(), || None);
+            scratch.guesses.resize(self.objects.len(), None);
         }
         let focus = scratch.focus.iter().position(|f| f.cone.holds(ray));
         if focus.is_some_and(|k| scratch.focus[k].meets_nothing) {
@@ -394,7 +399,8 @@ impl World {
                 if scratch.segments.is_empty() {
                     None
                 } else {
-                    solver.find_counting_terms(&o.root, ray, &scratch.segments, query, c)
+                    let guess = scratch.guesses[i];
+                    solver.find_counting_terms(&o.root, ray, &scratch.segments, query, guess, c)
                 }
             } else if !o.root.may_hold_surface(ray, limit) {
                 // An object searched by its atoms' balls whose surface balls the ray misses.
@@ -419,10 +425,14 @@ impl World {
                 if scratch.segments.is_empty() {
                     None
                 } else {
-                    solver.find_counting_terms(&o.root, ray, &scratch.segments, query, c)
+                    let guess = scratch.guesses[i];
+                    solver.find_counting_terms(&o.root, ray, &scratch.segments, query, guess, c)
                 }
             };
             if let Some(root) = found {
+                if query == Query::First {
+                    scratch.guesses[i] = Some(root.t);
+                }
                 let hit = Hit {
                     t: root.t,
                     object: i,
@@ -522,8 +532,10 @@ fn trace_cells(
         chords,
         ends,
         groups,
+        guesses,
         ..
     } = scratch;
+    let guess = guesses[object];
     if groups.len() <= object {
         groups.resize_with(object + 1, GroupSums::default);
     }
@@ -543,12 +555,12 @@ fn trace_cells(
     chords.sort_unstable_by(|a, b| a.1.lo().total_cmp(&b.1.lo()).then(a.0.cmp(&b.0)));
     let mut search = |group: u32, segments: &[Interval], c: &mut Counters| {
         if group == WHOLE {
-            return solver.find_counting_terms(root, ray, segments, query, c);
+            return solver.find_counting_terms(root, ray, segments, query, guess, c);
         }
         let (active, frozen) = cells.sums.group(group);
         let left_out = frozen.along(ray, segments);
         let piece = groups[object].get(root, group, active, left_out);
-        solver.find_near(piece, root, ray, segments, query, ends, c)
+        solver.find_near(piece, root, ray, segments, query, guess, ends, c)
     };
     let mut covered = f64::NEG_INFINITY;
     let mut current = WHOLE;
@@ -603,8 +615,10 @@ fn trace_pieces(
         chords,
         active,
         local,
+        guesses,
         ..
     } = scratch;
+    let guess = guesses[object];
     let end = chords
         .iter()
         .map(|(_, t)| t.hi())
@@ -641,7 +655,7 @@ fn trace_pieces(
         } else {
             restricted_in(&mut local[object], root, active, root.left_out())
         };
-        if let Some(hit) = solver.find_counting_terms(piece, ray, segments, query, c) {
+        if let Some(hit) = solver.find_counting_terms(piece, ray, segments, query, guess, c) {
             return Some(hit);
         }
     }

@@ -33,6 +33,7 @@ impl Solver for BlinnSolver {
         ray: &Ray,
         segments: &[Interval],
         _q: Query,
+        _guess: Option<f64>,
         c: &mut Counters,
     ) -> Option<Root> {
         let res = Resolution::new(field, ray, self.refine_tolerance);

@@ -11,6 +11,17 @@
 //! Segments are halved, or split at the geometric mean of their ends when they span many
 //! orders of magnitude (see [`split`]).
 //!
+//! A primary ray's search may be given a *guess* — where the ray before it in its tile hit the
+//! same object, which its neighbour's surface is usually near. A segment [a, b] that holds the
+//! guess g inside is first cut in three, [a, g − 2δ], [g − 2δ, g + δ] and [g + δ, b] with δ a
+//! sixteenth of its width ([`GUESS_SHARE`], [`around`]), each then searched as any other
+//! segment, nearest first. They cover the segment, so the first root found is still the
+//! first; only the points where the segment is split have moved. Where the guess is good the
+//! first part is decided empty at once, and the middle one monotone with the root inside, a
+//! bracket narrower than two halvings would have reached. A bumpy model's pieces (below)
+//! ignore it (`fig5-bumps` at 256²: 719.0 M instructions with it, 703.2 M without), and so
+//! does the certified reference.
+//!
 //! An empty enclosure (F undefined on the segment: only exactly at a gravity point) decides
 //! nothing, at a segment's ends as over the segment: the segment is split like an undecided one.
 
@@ -33,6 +44,9 @@ pub struct IntervalSolver {
     pub refine_tolerance: f64,
     /// Whether a monotone segment is refined directly (false for the certified reference).
     pub monotone_shortcut: bool,
+    /// Whether a search first splits a segment around its guess (false for the certified
+    /// reference, which halves only).
+    pub follows_guesses: bool,
     /// The most enclosures and refinement steps one search may take.
     pub work_cap: u64,
 }
@@ -63,6 +77,7 @@ impl IntervalSolver {
             tolerance,
             refine_tolerance: tolerance * 1e-3,
             monotone_shortcut: true,
+            follows_guesses: true,
             work_cap,
         }
     }
@@ -73,6 +88,7 @@ impl IntervalSolver {
             tolerance,
             refine_tolerance: tolerance,
             monotone_shortcut: false,
+            follows_guesses: false,
             work_cap,
         }
     }
@@ -80,7 +96,8 @@ impl IntervalSolver {
     /// The first root in `segment`, searched with `field`; where `whole` is given, `field` is
     /// its restriction ([`Solver::find_near`]): each segment `field` leaves undecided, and each
     /// monotone one whose ends' signs it cannot tell, is enclosed again with `whole`, and roots
-    /// are refined with `whole`. Then the terms of every enclosure are counted here.
+    /// are refined with `whole`. Then the terms of every enclosure are counted here. A `guess`
+    /// inside the segment cuts it in three first (see the module docs).
     #[allow(clippy::too_many_arguments)]
     fn isolate(
         &self,
@@ -88,14 +105,20 @@ impl IntervalSolver {
         whole: Option<Whole>,
         ray: &Ray,
         segment: Interval,
+        guess: Option<f64>,
         res: (Resolution, Option<Resolution>),
         work: &mut u64,
         c: &mut Counters,
     ) -> Option<Root> {
         let (isolation, refinement) = res;
-        let mut stack = [(Interval::EMPTY, 0usize); MAX_DEPTH + 2];
-        stack[0] = (segment, 0);
-        let mut len = 1;
+        // At most one far half waits per level from the second down, beside the segment being
+        // decided, and a guess's cut leaves two more parts waiting at the first level.
+        let mut stack = [(Interval::EMPTY, 0usize); MAX_DEPTH + 3];
+        let mut len = 0;
+        for part in around(segment, guess).into_iter().rev().flatten() {
+            stack[len] = (part, usize::from(part != segment));
+            len += 1;
+        }
         while len > 0 {
             len -= 1;
             let (t, depth) = stack[len];
@@ -311,6 +334,36 @@ enum Step {
 /// always, and only spans no halving could cover in MAX_DEPTH levels are not.
 const SPAN: f64 = 1_099_511_627_776.0;
 
+/// δ of a guess's cut, as a share of the segment's width. On `grid64`'s orthographic view at
+/// 512² (instructions, one thread; the middle part [g − δ, g + δ] then): no guess 644.9 M; a
+/// sixteenth 563.5 M; an eighth 564.2 M; a 32nd 580.2 M; a 128th 609.0 M; twice the distance
+/// between the last two guesses, clamped to a 100th to an eighth, 562.5 M. Its middle part
+/// [g − 2δ, g + δ]: 559.3 M ([g − δ, g + 2δ] 572.7 M).
+const GUESS_SHARE: f64 = 1.0 / 16.0;
+
+/// `t` cut around `guess` (see the module docs): its parts front to back, or `t` alone where
+/// the guess is not strictly inside it or `t` is unbounded. The middle part is [g − 2δ,
+/// g + δ], g at two thirds of it, where no halving of it splits: a guess that is exactly this
+/// ray's root (a neighbour's in a symmetric view) is never a segment end, where the end's
+/// enclosure would hold 0 and the hit would be uncertified.
+fn around(t: Interval, guess: Option<f64>) -> [Option<Interval>; 3] {
+    let (a, b) = (t.lo(), t.hi());
+    let d = GUESS_SHARE * t.width();
+    let Some(g) = guess.filter(|&g| g > a && g < b && d.is_finite()) else {
+        return [Some(t), None, None];
+    };
+    let (lo, hi) = ((g - 2.0 * d).max(a), (g + d).min(b));
+    // Empty parts (a guess within δ of an end) are left out; the rest still cover [a, b].
+    let part = |x: f64, y: f64| {
+        if x < y {
+            Interval::new(x, y).ok()
+        } else {
+            None
+        }
+    };
+    [part(a, lo), part(lo, hi), part(hi, b)]
+}
+
 /// Halves a segment, nearer half first. A segment that spans many orders of magnitude (a
 /// blob's reach can be 10³⁰ times its radius, and the surface sits near the start) is split at
 /// the geometric mean of its ends instead, so that each split halves the *exponent* range and
@@ -335,6 +388,9 @@ impl IntervalSolver {
     /// The first root in `segments` (sorted), searched with `field` — a restriction of
     /// `whole`, where given (see [`IntervalSolver::isolate`]). Nearest first, so the first root
     /// found is the first along the ray; a shadow ray's "any" is satisfied by the same search.
+    /// The guess is followed for [`Query::First`] only: an "any" search stops at its first
+    /// certified sign change, unrefined, and its segments mostly decide at once.
+    #[allow(clippy::too_many_arguments)]
     fn search(
         &self,
         field: &RootFn,
@@ -342,8 +398,10 @@ impl IntervalSolver {
         ray: &Ray,
         segments: &[Interval],
         query: Query,
+        guess: Option<f64>,
         c: &mut Counters,
     ) -> Option<Root> {
+        let guess = guess.filter(|_| self.follows_guesses && query == Query::First);
         // The whole's feature size and tolerances: a restriction has the same. Any root will
         // do for `Any`: its certified sign changes are not refined.
         let sized = whole.map_or(field, |w| w.root);
@@ -358,6 +416,7 @@ impl IntervalSolver {
         let piece = sized
             .phase_rate()
             .map(|rate| PIECE_PHASE / (rate * ray.dir.length()));
+        let guess = guess.filter(|_| piece.is_none());
         segments.iter().find_map(|&s| {
             let pieces = piece.map_or(1.0, |p| (s.width() / p).ceil().clamp(1.0, MAX_PIECES));
             // NaN (a zero or infinite width over a zero or infinite piece): one piece.
@@ -376,10 +435,12 @@ impl IntervalSolver {
                 if k == 0 && t.lo() == 0.0 && piece.is_some() {
                     let (near, far) = t.bisect();
                     return self
-                        .isolate(field, whole, ray, near, res, &mut work, c)
-                        .or_else(|| self.isolate(field, whole, ray, far, res, &mut work, c));
+                        .isolate(field, whole, ray, near, guess, res, &mut work, c)
+                        .or_else(|| {
+                            self.isolate(field, whole, ray, far, guess, res, &mut work, c)
+                        });
                 }
-                self.isolate(field, whole, ray, t, res, &mut work, c)
+                self.isolate(field, whole, ray, t, guess, res, &mut work, c)
             })
         })
     }
@@ -401,9 +462,10 @@ impl Solver for IntervalSolver {
         ray: &Ray,
         segments: &[Interval],
         query: Query,
+        guess: Option<f64>,
         c: &mut Counters,
     ) -> Option<Root> {
-        self.search(field, None, ray, segments, query, c)
+        self.search(field, None, ray, segments, query, guess, c)
     }
 
     fn find_near(
@@ -413,11 +475,12 @@ impl Solver for IntervalSolver {
         ray: &Ray,
         segments: &[Interval],
         query: Query,
+        guess: Option<f64>,
         ends: &EndMemo,
         c: &mut Counters,
     ) -> Option<Root> {
         let whole = Some(Whole { root: whole, ends });
-        self.search(near, whole, ray, segments, query, c)
+        self.search(near, whole, ray, segments, query, guess, c)
     }
 }
 
@@ -470,7 +533,7 @@ mod tests {
         // F(2.6) > 0), a certified root — not the gravity point itself.
         assert!(field.value(ray.at(2.6)) > 0.0);
         let root = solver
-            .find(&field, &ray, &[seg], Query::First, &mut c)
+            .find(&field, &ray, &[seg], Query::First, None, &mut c)
             .expect("the exit");
         assert!(root.certified && root.t > 2.2, "{root:?}");
         assert!(field.value(ray.at(root.t)).abs() < 1e-6);
@@ -489,8 +552,8 @@ mod tests {
             let y = -1.2 + 2.4 * f64::from(k) / 199.0;
             let ray = Ray::new(DVec3::new(-2.0, y, 0.3 * y), DVec3::new(1.0, 0.05, 0.0));
             let (mut first_c, mut any_c) = (Counters::default(), Counters::default());
-            let first = solver.find(&field, &ray, &seg, Query::First, &mut first_c);
-            let any = solver.find(&field, &ray, &seg, Query::Any, &mut any_c);
+            let first = solver.find(&field, &ray, &seg, Query::First, None, &mut first_c);
+            let any = solver.find(&field, &ray, &seg, Query::Any, None, &mut any_c);
             assert_eq!(
                 first.is_some(),
                 any.is_some(),
@@ -518,12 +581,128 @@ mod tests {
         let solver = IntervalSolver::new(1e-7, 3);
         let mut c = Counters::default();
         let seg = [Interval::new(0.0, 4.0).unwrap()];
-        let root = solver.find(&field, &ray, &seg, Query::First, &mut c);
+        let root = solver.find(&field, &ray, &seg, Query::First, None, &mut c);
         assert_eq!(c.capped, 1);
         assert!(c.enclosures <= 3);
         assert!(
             root.is_some_and(|r| !r.certified),
             "undecided space is not reported empty"
+        );
+    }
+
+    /// A guess's cut covers the segment in order, whatever the guess: inside, within δ of an
+    /// end, at or beyond an end, NaN, infinite; and an unbounded segment is left whole.
+    #[test]
+    fn a_guess_cuts_a_segment_into_parts_that_cover_it_in_order() {
+        let t = Interval::new(1.0, 3.0).unwrap();
+        let tiny = 1e-300;
+        for g in [
+            1.5,
+            2.0,
+            1.0 + 1e-9,
+            3.0 - 1e-9,
+            1.0 + tiny,
+            1.0,
+            3.0,
+            0.0,
+            7.0,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            let parts: Vec<Interval> = around(t, Some(g)).into_iter().flatten().collect();
+            assert_eq!(parts.first().map(|p| p.lo()), Some(1.0), "guess {g}");
+            assert_eq!(parts.last().map(|p| p.hi()), Some(3.0), "guess {g}");
+            for w in parts.windows(2) {
+                assert_eq!(w[0].hi(), w[1].lo(), "guess {g}: {parts:?}");
+            }
+            let inside = g > 1.0 && g < 3.0;
+            assert_eq!(parts.len() > 1, inside, "guess {g}: {parts:?}");
+            if g == 2.0 {
+                assert_eq!(parts[1], Interval::new(1.75, 2.125).unwrap());
+            }
+        }
+        let open = Interval::new(0.0, f64::INFINITY).unwrap();
+        assert_eq!(around(open, Some(5.0)), [Some(open), None, None]);
+        assert_eq!(around(t, None), [Some(t), None, None]);
+    }
+
+    /// Two blobs along a fan of rays, each crossing the surface four times: whatever the guess
+    /// — at any of the four roots, between them, at the segment's ends — the search finds the
+    /// first root the guessless one finds (fails if the middle part is searched first, or a
+    /// part is skipped). Guesses from the ray before, as a tile gives them, save enclosures
+    /// (fails if the guess is ignored); the reference ignores them.
+    #[test]
+    fn a_guess_moves_the_splits_never_the_first_root() {
+        let pts = vec![
+            GravityPoint::new(DVec3::ZERO, 1.0).unwrap(),
+            GravityPoint::new(DVec3::new(3.0, 0.0, 0.0), 1.0).unwrap(),
+        ];
+        let shape = ShapeFn::new(ShapeFamily::InversePower, 2.0).unwrap();
+        let field = RootFn::of(&AnyField::Gse(
+            GseModel::new(pts, 0.5, shape, BumpFn::None).unwrap(),
+        ));
+        let solver = IntervalSolver::new(1e-7, 1_000_000);
+        let seg = [Interval::new(0.0, 8.0).unwrap()];
+        let (mut guessed, mut plain) = (Counters::default(), Counters::default());
+        let mut last = None;
+        let mut met = 0;
+        for k in 0..100 {
+            let y = -0.4 + 0.8 * f64::from(k) / 99.0;
+            let ray = Ray::new(DVec3::new(-2.0, y, 0.1), DVec3::X);
+            let mut c = Counters::default();
+            let first = solver.find(&field, &ray, &seg, Query::First, None, &mut plain);
+            let Some(first) = first else {
+                continue;
+            };
+            met += 1;
+            // The roots along the ray: the first, then the others from just past each.
+            let mut roots = vec![first.t];
+            while let Some(r) = solver.find(
+                &field,
+                &ray,
+                &[Interval::new(roots.last().unwrap() + 1e-3, 8.0).unwrap()],
+                Query::First,
+                None,
+                &mut c,
+            ) {
+                roots.push(r.t);
+            }
+            assert_eq!(roots.len(), 4, "ray {k}: {roots:?}");
+            let mut guesses = roots.clone();
+            guesses.extend(roots.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+            guesses.extend([0.0, 1e-9, 8.0 - 1e-9, 8.0, -1.0, 9.0]);
+            for g in guesses {
+                let found = solver.find(&field, &ray, &seg, Query::First, Some(g), &mut c);
+                let found = found.unwrap_or_else(|| panic!("ray {k}, guess {g}: no root"));
+                assert!(
+                    found.certified,
+                    "ray {k}, guess {g}: {found:?}, roots {roots:?}, first {first:?}"
+                );
+                assert!(
+                    (found.t - first.t).abs() < 1e-9,
+                    "ray {k}, guess {g}: {} against {}",
+                    found.t,
+                    first.t
+                );
+            }
+            let found = solver.find(&field, &ray, &seg, Query::First, last, &mut guessed);
+            assert!(
+                found.is_some_and(|f| (f.t - first.t).abs() < 1e-9),
+                "ray {k}"
+            );
+            last = Some(first.t);
+            let reference = IntervalSolver::reference(1e-7, 1_000_000);
+            let (mut with, mut without) = (Counters::default(), Counters::default());
+            let a = reference.find(&field, &ray, &seg, Query::First, Some(first.t), &mut with);
+            let b = reference.find(&field, &ray, &seg, Query::First, None, &mut without);
+            assert_eq!((a, with.enclosures), (b, without.enclosures), "ray {k}");
+        }
+        assert!(met > 50, "{met} rays met the blobs");
+        assert!(
+            guessed.enclosures < plain.enclosures,
+            "{} enclosures with the last ray's guess, {} without",
+            guessed.enclosures,
+            plain.enclosures
         );
     }
 
@@ -560,15 +739,15 @@ mod tests {
             let ray = Ray::new(DVec3::new(-3.0, y, 0.3), DVec3::new(1.0, -0.1 * y, 0.0));
             let segments = [Interval::new(0.0, 8.0).unwrap()];
             let mut c = Counters::default();
-            let a = solver.find(&fast, &ray, &segments, Query::First, &mut c);
-            let b = solver.find(&reference, &ray, &segments, Query::First, &mut c);
+            let a = solver.find(&fast, &ray, &segments, Query::First, None, &mut c);
+            let b = solver.find(&reference, &ray, &segments, Query::First, None, &mut c);
             match (a, b) {
                 (Some(a), Some(b)) => {
                     hits += 1;
                     assert!((a.t - b.t).abs() < 1e-6, "ray {i}: {} against {}", a.t, b.t);
                     // A segment ending just past the root: it lies in the last piece.
                     let short = [Interval::new(0.0, b.t + 0.01).unwrap()];
-                    let a = solver.find(&fast, &ray, &short, Query::First, &mut c);
+                    let a = solver.find(&fast, &ray, &short, Query::First, None, &mut c);
                     assert!(
                         a.is_some_and(|a| (a.t - b.t).abs() < 1e-6),
                         "ray {i}: {a:?}"
@@ -579,8 +758,8 @@ mod tests {
                     for lead in [0.01, 0.03, 0.05, 0.07, 0.09, 0.11] {
                         let from = Ray::new(ray.at(b.t - lead), ray.dir);
                         let span = [Interval::new(0.0, lead + 0.3).unwrap()];
-                        let a = solver.find(&fast, &from, &span, Query::First, &mut c);
-                        let r = solver.find(&reference, &from, &span, Query::First, &mut c);
+                        let a = solver.find(&fast, &from, &span, Query::First, None, &mut c);
+                        let r = solver.find(&reference, &from, &span, Query::First, None, &mut c);
                         let (Some(a), Some(r)) = (a, r) else {
                             panic!("ray {i} from {lead} before: {a:?} against {r:?}")
                         };

@@ -35,6 +35,7 @@ impl Solver for MarchSolver {
         ray: &Ray,
         segments: &[Interval],
         _q: Query,
+        _guess: Option<f64>,
         c: &mut Counters,
     ) -> Option<Root> {
         let start = c.refinement_steps;

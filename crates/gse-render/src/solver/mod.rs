@@ -67,12 +67,18 @@ pub struct Root {
 pub trait Solver: Send + Sync {
     /// A root of `field` along `ray` within `segments` (ray-parameter ranges, sorted and
     /// disjoint): the first one for [`Query::First`], any one for [`Query::Any`].
+    ///
+    /// `guess` is where the first root probably is — a neighbouring ray's hit — or `None`. A
+    /// solver may look there first, but what it finds must not depend on it beyond its
+    /// refinement's resolution: the guess moves where a segment is split, never which part of
+    /// it is searched (see [`IntervalSolver`]).
     fn find(
         &self,
         field: &RootFn,
         ray: &Ray,
         segments: &[Interval],
         query: Query,
+        guess: Option<f64>,
         counters: &mut Counters,
     ) -> Option<Root>;
 
@@ -92,11 +98,12 @@ pub trait Solver: Send + Sync {
         ray: &Ray,
         segments: &[Interval],
         query: Query,
+        guess: Option<f64>,
         ends: &EndMemo,
         counters: &mut Counters,
     ) -> Option<Root> {
         let _ = (near, ends);
-        self.find_counting_terms(whole, ray, segments, query, counters)
+        self.find_counting_terms(whole, ray, segments, query, guess, counters)
     }
 
     /// [`Solver::find`], with the terms its enclosures summed added to the counters.
@@ -106,10 +113,11 @@ pub trait Solver: Send + Sync {
         ray: &Ray,
         segments: &[Interval],
         query: Query,
+        guess: Option<f64>,
         counters: &mut Counters,
     ) -> Option<Root> {
         let before = counters.enclosures;
-        let found = self.find(field, ray, segments, query, counters);
+        let found = self.find(field, ray, segments, query, guess, counters);
         counters.term_visits += (counters.enclosures - before) * field.centres().len() as u64;
         found
     }
