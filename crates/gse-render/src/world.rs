@@ -601,6 +601,8 @@ const PIECE: usize = 4;
 /// ([`RootFn::search_part`]), whose union holds the surface. The first piece with a root gives it: every root of
 /// a later piece lies at or beyond this piece's end. With a hit in the first piece or two, a
 /// ray through a large molecule is searched with a few atoms instead of every one it passes.
+/// A piece whose atoms are all of them takes the rest of the ray with it (the same whole sum
+/// would search every later piece).
 fn trace_pieces(
     root: &RootFn,
     object: usize,
@@ -643,13 +645,29 @@ fn trace_pieces(
             }
         }
         first = next;
+        // Every atom active (a small molecule's every piece): the rest of the ray is searched
+        // with the same whole sum, so it goes with this piece — the search parts of every chord
+        // from t0 on, merged across the pieces' cuts. Fewer, longer segments: a shadow ray
+        // from `blinn-molecule`'s surface took two enclosures, one a piece, where one decides.
+        if active.len() == root.centres().len() {
+            segments.clear();
+            for (i, t) in chords.iter() {
+                if t.hi() >= t0 {
+                    let chord = Interval::new(t.lo().max(t0), t.hi()).unwrap_or(*t);
+                    if let Some(part) = root.search_part(*i, ray, chord) {
+                        segments.push(part);
+                    }
+                }
+            }
+            first = chords.len();
+        }
         if segments.is_empty() {
             continue;
         }
         merge_sorted(segments);
         active.sort_unstable();
-        // Every atom active (a small molecule): the whole root function, which leaves nothing
-        // out, without a copy.
+        // Every atom active: the whole root function, which leaves nothing out, without a
+        // copy.
         let piece = if active.len() == root.centres().len() {
             root
         } else {
@@ -665,6 +683,47 @@ fn trace_pieces(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `blinn-molecule`'s rays, every one of whose pieces has all five atoms (their cut-off
+    /// balls are wide): traced piece by piece — the first piece taking the rest of the ray —
+    /// each finds the hit the whole sum's search of the whole ray finds, from outside and from
+    /// inside the molecule, where the exit often lies beyond the first piece (fails if the
+    /// later chords are left out of that search).
+    #[test]
+    fn a_piece_with_every_atom_searches_the_rest_of_the_ray() {
+        let scene = crate::test_scenes::bundled("blinn-molecule");
+        let world = World::new(&scene);
+        let root = &world.objects()[0].root;
+        let solver = crate::solver::IntervalSolver::new(1e-7, 1_000_000);
+        let mut scratch = Scratch::default();
+        let (mut hits, mut beyond) = (0, 0);
+        for k in 0..400 {
+            let a = f64::from(k) * 0.731;
+            let dir = DVec3::new(a.cos(), (1.7 * a).sin(), a.sin()).normalize();
+            // Every other ray starts inside the big atom, the rest 8 away.
+            let from = if k % 2 == 0 { DVec3::ZERO } else { -8.0 * dir };
+            let ray = Ray::new(from + DVec3::new(0.05, -0.1, 0.02), dir);
+            let range = Interval::new(0.0, 20.0).unwrap();
+            let mut c = Counters::default();
+            let traced = world.trace(&solver, &ray, range, Query::First, &mut c, &mut scratch);
+            let whole = solver.find(root, &ray, &[range], Query::First, None, &mut c);
+            assert_eq!(traced.is_some(), whole.is_some(), "ray {k}");
+            let (Some(h), Some(w)) = (traced, whole) else {
+                continue;
+            };
+            hits += 1;
+            assert!((h.t - w.t).abs() < 1e-6, "ray {k}: {} against {}", h.t, w.t);
+            let mut chords = Vec::new();
+            root.local_chords(&ray, range, None, &mut chords);
+            if chords.len() > PIECE && h.t > chords[PIECE].1.lo() {
+                beyond += 1;
+            }
+        }
+        assert!(
+            hits > 300 && beyond > 100,
+            "{hits} hits, {beyond} beyond the first piece"
+        );
+    }
 
     /// Whatever was asked before — the same group again with another bound, groups that share
     /// a slot, another root function with the same group — a kept group's sum is the
