@@ -135,8 +135,8 @@ pub struct Scratch {
     segments: Vec<Interval>,
     chords: Vec<(u32, Interval)>,
     active: Vec<u32>,
-    /// Per object, the root function of its active atoms (kept for its memory).
-    local: Vec<Option<RootFn>>,
+    /// Per object, the root function of the active atoms of its last piece searched.
+    local: Vec<KeptRestriction>,
     /// The bundles of rays being traced (a tile's primary rays, or its shadow rays towards each
     /// light), set by [`World::focus`].
     focus: Vec<Focus>,
@@ -330,7 +330,9 @@ impl World {
     ) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         if scratch.local.len() < self.objects.len() {
-            scratch.local.resize_with(self.objects.len(), || None);
+            scratch
+                .local
+                .resize_with(self.objects.len(), KeptRestriction::default);
             scratch.guesses.resize(self.objects.len(), None);
         }
         let focus = scratch.focus.iter().position(|f| f.cone.holds(ray));
@@ -496,6 +498,34 @@ fn restricted_in<'a>(
             l
         }
         None => slot.insert(root.restricted_leaving(active, left_out)),
+    }
+}
+
+/// An object's root function restricted to the atoms of a piece of a ray ([`trace_pieces`]),
+/// kept with the atoms and the whole root function (by address, as [`GroupSums`]) it was made
+/// for: a tile's rays mostly pass the same few atoms, and a piece with the same ones takes it
+/// as it is instead of gathering their terms anew (on `soft-objects`, about 750 instructions a
+/// piece for six atoms' terms).
+#[derive(Debug, Default)]
+struct KeptRestriction {
+    whole: usize,
+    active: Vec<u32>,
+    root: Option<RootFn>,
+}
+
+impl KeptRestriction {
+    /// `root` with only the terms `active`, what the others add bounded by its atoms' balls'
+    /// [`RootFn::left_out`].
+    fn get<'a>(&'a mut self, root: &'a RootFn, active: &[u32]) -> &'a RootFn {
+        let whole = std::ptr::from_ref(root) as usize;
+        if self.whole != whole || self.active != active || self.root.is_none() {
+            self.whole = whole;
+            self.active.clear();
+            self.active.extend_from_slice(active);
+            return restricted_in(&mut self.root, root, active, root.left_out());
+        }
+        // Held, as just tested (the whole sum, which searches the same, would do otherwise).
+        self.root.as_ref().unwrap_or(root)
     }
 }
 
@@ -671,7 +701,7 @@ fn trace_pieces(
         let piece = if active.len() == root.centres().len() {
             root
         } else {
-            restricted_in(&mut local[object], root, active, root.left_out())
+            local[object].get(root, active)
         };
         if let Some(hit) = solver.find_counting_terms(piece, ray, segments, query, guess, c) {
             return Some(hit);
@@ -723,6 +753,28 @@ mod tests {
             hits > 300 && beyond > 100,
             "{hits} hits, {beyond} beyond the first piece"
         );
+    }
+
+    /// Whatever was asked before — the same atoms again, others, the same atoms of another
+    /// root function — a kept restriction is the one made afresh for the atoms asked now.
+    #[test]
+    fn a_kept_restriction_is_the_one_made_for_the_atoms_asked_now() {
+        let scene = crate::test_scenes::bundled("soft-objects");
+        let root = RootFn::of(&scene.objects[0].field);
+        let other = RootFn::of(&crate::test_scenes::bundled("pov-blob").objects[0].field);
+        let mut kept = KeptRestriction::default();
+        let asks: [(&RootFn, &[u32]); 6] = [
+            (&root, &[0, 1]),
+            (&root, &[0, 1]),
+            (&root, &[1, 2, 3]),
+            (&other, &[1, 2, 3]),
+            (&root, &[1, 2, 3]),
+            (&root, &[4]),
+        ];
+        for (r, active) in asks {
+            let got = kept.get(r, active).clone();
+            assert_eq!(got, r.restricted(active), "atoms {active:?}");
+        }
     }
 
     /// Whatever was asked before — the same group again with another bound, groups that share
