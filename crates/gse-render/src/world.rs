@@ -198,8 +198,11 @@ impl GroupSums {
 struct Focus {
     cone: Cone,
     among: Vec<Option<Gathered>>,
-    /// Every object gathered for the cone, and none has a ball its rays may meet: each
-    /// object's trace below would find no chord to search, so a ray the cone holds misses.
+    /// Per object, whether a ray the cone holds cannot meet its surface: it has no ball its
+    /// rays may meet, or none of its atoms' surface balls ([`RootFn::misses_surface_in`]), so
+    /// the object's trace below would find nothing to search.
+    misses: Vec<bool>,
+    /// Every object's `misses`: a ray the cone holds misses at once.
     meets_nothing: bool,
 }
 
@@ -303,12 +306,19 @@ impl World {
                         })
                 })
                 .collect();
-            let meets_nothing = among
+            let misses: Vec<bool> = among
                 .iter()
-                .all(|g| g.as_ref().is_some_and(Gathered::meets_nothing));
+                .zip(&self.objects)
+                .map(|(g, o)| {
+                    g.as_ref().is_some_and(Gathered::meets_nothing)
+                        || o.root.misses_surface_in(&cone)
+                })
+                .collect();
+            let meets_nothing = misses.iter().all(|&m| m);
             Focus {
                 cone,
                 among,
+                misses,
                 meets_nothing,
             }
         }));
@@ -340,6 +350,9 @@ impl World {
             return None;
         }
         for (i, o) in self.objects.iter().enumerate() {
+            if focus.is_some_and(|k| scratch.focus[k].misses[i]) {
+                continue;
+            }
             let limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });
@@ -752,6 +765,80 @@ mod tests {
         assert!(
             hits > 300 && beyond > 100,
             "{hits} hits, {beyond} beyond the first piece"
+        );
+    }
+
+    /// `blinn-molecule` seen through narrow cones from its camera, in directions all around
+    /// the molecule: a cone that misses every surface ball — though it meets atoms' cut-off
+    /// balls — holds only rays that miss the surface, traced without any cone; and where the
+    /// cones are set on a scratch, its rays are traced as without them, hits and misses alike.
+    #[test]
+    fn a_cone_that_misses_the_surface_balls_holds_only_misses() {
+        let scene = crate::test_scenes::bundled("blinn-molecule");
+        let world = World::new(&scene);
+        let root = &world.objects()[0].root;
+        let solver = crate::solver::IntervalSolver::new(1e-7, 1_000_000);
+        let eye = DVec3::new(0.8, 1.2, 6.5);
+        let range = Interval::new(0.0, 30.0).unwrap();
+        let (mut missed, mut met_atoms, mut held) = (0, 0, 0);
+        for i in 0..24 {
+            for j in 0..24 {
+                let (u, v) = (f64::from(i) / 23.0 - 0.5, f64::from(j) / 23.0 - 0.5);
+                let forward = (DVec3::new(u, v, 0.0) * 5.0 - eye).normalize();
+                let (right, up) = forward.any_orthonormal_pair();
+                let dirs: Vec<DVec3> = [
+                    (-1.0, -1.0),
+                    (1.0, -1.0),
+                    (-1.0, 1.0),
+                    (1.0, 1.0),
+                    (0.0, 0.0),
+                ]
+                .map(|(a, b): (f64, f64)| (forward + (right * a + up * b) * 0.02).normalize())
+                .to_vec();
+                let cone = Cone::around(eye, forward, &dirs).unwrap();
+                let mut focused = Scratch::default();
+                world.focus(std::slice::from_ref(&cone), &mut focused);
+                let misses = root.misses_surface_in(&cone);
+                if misses {
+                    missed += 1;
+                    if root
+                        .gather_in_cone(&cone, 400)
+                        .is_some_and(|g| !g.meets_nothing())
+                    {
+                        met_atoms += 1;
+                    }
+                }
+                for d in dirs {
+                    let ray = Ray::new(eye, d);
+                    assert!(cone.holds(&ray));
+                    held += 1;
+                    let mut c = Counters::default();
+                    let plain = world.trace(
+                        &solver,
+                        &ray,
+                        range,
+                        Query::First,
+                        &mut c,
+                        &mut Scratch::default(),
+                    );
+                    let through =
+                        world.trace(&solver, &ray, range, Query::First, &mut c, &mut focused);
+                    // The same hit, up to the refinement's resolution (the focused scratch's
+                    // guesses move the search's splits).
+                    assert_eq!(plain.is_some(), through.is_some(), "cone ({i}, {j})");
+                    if let (Some(a), Some(b)) = (plain, through) {
+                        assert!((a.t - b.t).abs() < 1e-9, "cone ({i}, {j}): {a:?} {b:?}");
+                    }
+                    assert!(
+                        !misses || plain.is_none(),
+                        "cone ({i}, {j}) missed the surface balls"
+                    );
+                }
+            }
+        }
+        assert!(
+            missed > 50 && met_atoms > 50 && missed < 24 * 24 - 50,
+            "{missed} cones missed the surface balls, {met_atoms} of them met atoms' balls, of {held} rays"
         );
     }
 

@@ -318,6 +318,17 @@ impl RootFn {
             .is_none_or(|t| t.meets_any(ray, range))
     }
 
+    /// Whether no ray `cone` holds passes any of the atoms' surface balls, and so none can meet
+    /// the surface: [`RootFn::may_hold_surface`] for a whole bundle of rays, from one walk of
+    /// the surface balls' hierarchy ([`BallTree::gather_in_cone`] keeps every ball a held ray
+    /// meets). False where the root function has no surface balls' hierarchy to tell by.
+    pub fn misses_surface_in(&self, cone: &Cone) -> bool {
+        self.local
+            .as_ref()
+            .and_then(|l| l.surface_tree.as_ref())
+            .is_some_and(|t| t.gather_in_cone(cone, 1).meets_nothing())
+    }
+
     /// Whether rays are searched with only the atoms whose balls they pass
     /// ([`RootFn::local_chords`]).
     pub fn is_local(&self) -> bool {
