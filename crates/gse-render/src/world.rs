@@ -673,36 +673,37 @@ fn trace_pieces(
         let next = (first + PIECE).min(chords.len());
         let t0 = chords[first].1.lo();
         let t1 = chords.get(next).map_or(end, |(_, t)| t.lo());
-        segments.clear();
         active.clear();
         // The chords that meet [t0, t1]: they start by t1 (a prefix, as they are sorted) and
-        // end at t0 or later. Each atom's term counts in the whole piece, but the surface can
-        // only be within the atoms' surface balls, which are searched.
-        for (i, t) in chords.iter().take_while(|(_, t)| t.lo() <= t1) {
+        // end at t0 or later. Each atom's term counts in the whole piece.
+        active.extend(
+            chords
+                .iter()
+                .take_while(|(_, t)| t.lo() <= t1)
+                .filter(|(_, t)| t.hi() >= t0)
+                .map(|&(i, _)| i),
+        );
+        first = next;
+        // Every atom active (a small molecule's every piece): the rest of the ray would be
+        // searched with the same whole sum, so it goes with this piece, merged across the
+        // pieces' cuts — fewer, longer segments: a shadow ray from `blinn-molecule`'s surface
+        // took two enclosures, one a piece, where one decides.
+        let every = active.len() == root.centres().len();
+        let to = if every {
+            first = chords.len();
+            end
+        } else {
+            t1
+        };
+        // The surface can only be within the atoms' surface balls, which are searched.
+        segments.clear();
+        for (i, t) in chords.iter().take_while(|(_, t)| t.lo() <= to) {
             if t.hi() >= t0 {
-                active.push(*i);
-                let chord = Interval::new(t.lo().max(t0), t.hi().min(t1)).unwrap_or(*t);
+                let chord = Interval::new(t.lo().max(t0), t.hi().min(to)).unwrap_or(*t);
                 if let Some(part) = root.search_part(*i, ray, chord) {
                     segments.push(part);
                 }
             }
-        }
-        first = next;
-        // Every atom active (a small molecule's every piece): the rest of the ray is searched
-        // with the same whole sum, so it goes with this piece — the search parts of every chord
-        // from t0 on, merged across the pieces' cuts. Fewer, longer segments: a shadow ray
-        // from `blinn-molecule`'s surface took two enclosures, one a piece, where one decides.
-        if active.len() == root.centres().len() {
-            segments.clear();
-            for (i, t) in chords.iter() {
-                if t.hi() >= t0 {
-                    let chord = Interval::new(t.lo().max(t0), t.hi()).unwrap_or(*t);
-                    if let Some(part) = root.search_part(*i, ray, chord) {
-                        segments.push(part);
-                    }
-                }
-            }
-            first = chords.len();
         }
         if segments.is_empty() {
             continue;
@@ -711,7 +712,7 @@ fn trace_pieces(
         active.sort_unstable();
         // Every atom active: the whole root function, which leaves nothing out, without a
         // copy.
-        let piece = if active.len() == root.centres().len() {
+        let piece = if every {
             root
         } else {
             local[object].get(root, active)

@@ -401,7 +401,6 @@ impl IntervalSolver {
         guess: Option<f64>,
         c: &mut Counters,
     ) -> Option<Root> {
-        let guess = guess.filter(|_| self.follows_guesses && query == Query::First);
         // The whole's feature size and tolerances: a restriction has the same. Any root will
         // do for `Any`: its certified sign changes are not refined.
         let sized = whole.map_or(field, |w| w.root);
@@ -416,7 +415,8 @@ impl IntervalSolver {
         let piece = sized
             .phase_rate()
             .map(|rate| PIECE_PHASE / (rate * ray.dir.length()));
-        let guess = guess.filter(|_| piece.is_none());
+        let guess =
+            guess.filter(|_| self.follows_guesses && query == Query::First && piece.is_none());
         segments.iter().find_map(|&s| {
             let pieces = piece.map_or(1.0, |p| (s.width() / p).ceil().clamp(1.0, MAX_PIECES));
             // NaN (a zero or infinite width over a zero or infinite piece): one piece.
