@@ -164,6 +164,16 @@ impl BallTree {
         self.balls.is_empty()
     }
 
+    /// The balls, in the tree's order (that of [`BallTree::indices`]).
+    pub fn balls(&self) -> &[Ball] {
+        &self.balls
+    }
+
+    /// The balls' indices (in the order given to [`BallTree::new`]), in the tree's order.
+    pub fn indices(&self) -> &[u32] {
+        &self.index
+    }
+
     /// Calls `f(i, chord)` for every ball `i` (in the order given to [`BallTree::new`]) whose
     /// chord along `ray` meets `range`, with that chord cut to `range`: an interval that holds
     /// every t in `range` where the ray is inside the ball. Balls the ray misses in `range`
@@ -355,6 +365,11 @@ impl Gathered {
     /// gathered, and none was left out.
     pub fn meets_nothing(&self) -> bool {
         self.tree.is_empty() && self.complete_to == f64::INFINITY
+    }
+
+    /// Whether every ball the cone's rays may meet was gathered (none left out for depth).
+    pub fn is_complete(&self) -> bool {
+        self.complete_to == f64::INFINITY
     }
 
     /// The ray parameter up to which `ray`, which `cone` (the cone gathered for) holds, meets

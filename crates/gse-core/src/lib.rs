@@ -56,7 +56,7 @@ pub use compact::{
     BlobAtom, CompactAtom, CompactBlobs, Falloff, MAX_COMPACT_ATOMS, PovBlob, PovRay, SoftAtom,
     SoftObjects, Wyvill,
 };
-pub use engine::{FrustumSlab, RootFn, RootKind};
+pub use engine::{FrustumSlab, Pencil, RootFn, RootKind};
 pub use error::ModelError;
 pub use field::{Enclosure, Field};
 pub use gse::far_field_ball;

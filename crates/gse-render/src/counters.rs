@@ -18,6 +18,12 @@ pub struct Counters {
     /// atoms) of the root function it was taken of — all of an object's, or the few of a
     /// restricted search.
     pub term_visits: u64,
+    /// Enclosures over a bundle's frustum slabs (tile culling, `depth_cull`); their terms
+    /// count in `term_visits`.
+    pub slab_enclosures: u64,
+    /// Point enclosures an "any" search (a shadow ray's) took at the points where it split a
+    /// segment, to find a sign change without isolating a root.
+    pub sign_probes: u64,
     /// Point evaluations during root refinement (Newton and regula falsi steps).
     pub refinement_steps: u64,
     /// Primary rays that hit a surface.
@@ -34,6 +40,8 @@ impl AddAssign for Counters {
         self.primary_rays += o.primary_rays;
         self.shadow_rays += o.shadow_rays;
         self.enclosures += o.enclosures;
+        self.slab_enclosures += o.slab_enclosures;
+        self.sign_probes += o.sign_probes;
         self.term_visits += o.term_visits;
         self.refinement_steps += o.refinement_steps;
         self.hits += o.hits;
@@ -73,7 +81,7 @@ impl RenderStats {
     pub fn report(&self) -> String {
         let c = &self.counters;
         format!(
-            "time              {:.3} s\nprimary rays      {}\nshadow rays       {}\nhits              {}\nuncertified hits  {}\ncapped searches   {}\nenclosures        {}\nrefinement steps  {}\nenclosures/ray    {:.2}\nterms summed      {}\nterms/ray         {:.1}\nrays/s            {:.0}",
+            "time              {:.3} s\nprimary rays      {}\nshadow rays       {}\nhits              {}\nuncertified hits  {}\ncapped searches   {}\nenclosures        {}\nslab enclosures   {}\nsign probes       {}\nrefinement steps  {}\nenclosures/ray    {:.2}\nterms summed      {}\nterms/ray         {:.1}\nrays/s            {:.0}",
             self.time.as_secs_f64(),
             c.primary_rays,
             c.shadow_rays,
@@ -81,6 +89,8 @@ impl RenderStats {
             c.uncertified,
             c.capped,
             c.enclosures,
+            c.slab_enclosures,
+            c.sign_probes,
             c.refinement_steps,
             self.enclosures_per_primary_ray(),
             c.term_visits,

@@ -21,6 +21,7 @@
 
 pub mod camera;
 pub mod counters;
+pub mod depth_cull;
 pub mod framebuffer;
 pub mod output;
 pub mod renderer;

@@ -13,6 +13,7 @@ use crate::solver::{Query, Solver, SolverKind};
 use crate::world::{Hit, Scratch, World};
 use gse_core::beam::Cone;
 use gse_core::scene::{Light, Scene};
+use gse_core::{Pencil, Ray};
 use gse_interval::Interval;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -81,6 +82,15 @@ pub struct Tile {
 
 /// The side of a tile.
 pub const TILE: u32 = 16;
+
+/// The side in pixels of the parts of a tile whose primary rays' depths are cut apart
+/// ([`Bundle::parts`]).
+const PART: u32 = 8;
+
+/// The part of `tile` that holds its pixel (`bx`, `by`), row by row.
+fn part_of(tile: Tile, bx: u32, by: u32) -> usize {
+    ((by / PART) * tile.w.div_ceil(PART) + bx / PART) as usize
+}
 
 /// The pixels of one tile, rendered.
 #[derive(Clone, Debug)]
@@ -179,25 +189,23 @@ impl Renderer {
 
     /// Traces and shades the ray through image position (`x`, `y`) (pixel units).
     pub fn sample(&self, x: f64, y: f64, c: &mut Counters, scratch: &mut Scratch) -> Pixel {
-        let primary = self.primary(x, y, c, scratch);
+        let primary = self.primary(&self.camera.ray(x, y), c, scratch);
         self.finish(&primary, c, scratch)
     }
 
-    /// Traces the ray through image position (`x`, `y`): where it meets a surface, with the
-    /// normal there.
-    fn primary(&self, x: f64, y: f64, c: &mut Counters, scratch: &mut Scratch) -> Primary {
-        let ray = self.camera.ray(x, y);
+    /// Traces a primary ray: where it meets a surface, with the normal there.
+    fn primary(&self, ray: &Ray, c: &mut Counters, scratch: &mut Scratch) -> Primary {
         c.primary_rays += 1;
         let before = c.enclosures;
         let range = Interval::new(0.0, f64::INFINITY).unwrap_or(Interval::ENTIRE);
         let hit = self
             .world
-            .trace(self.solver.as_ref(), &ray, range, Query::First, c, scratch)
+            .trace(self.solver.as_ref(), ray, range, Query::First, c, scratch)
             .map(|hit| {
                 c.hits += 1;
                 c.uncertified += u64::from(!hit.certified);
                 let n = self.world.normal(hit.object, ray.at(hit.t), -ray.dir);
-                (hit, Surface::on_ray(hit.object, &ray, hit.t, n))
+                (hit, Surface::on_ray(hit.object, ray, hit.t, n))
             });
         Primary {
             hit,
@@ -232,7 +240,10 @@ impl Renderer {
         }
     }
 
-    /// The cones of a tile's shadow rays, one per light that some of its hits face.
+    /// The cones of a tile's shadow rays, one per light that some of its hits face. (Their
+    /// depths are not cut by slabs ([`World::cut_depths`]): the rays' origins spread over the
+    /// tile's hits, so the slabs are wide, and with them `blinn-molecule`, `soft-objects` and
+    /// `default` took 1 to 3 % more instructions, `pov-blob` 2 % fewer.)
     fn shadow_cones(&self, hits: &[(usize, Primary)]) -> Vec<Cone> {
         let (mut origins, mut dirs) = (Vec::new(), Vec::new());
         self.lights
@@ -251,12 +262,57 @@ impl Renderer {
             .collect()
     }
 
+    /// The pencils of a tile's primary rays `rays` (one a block of `blocks`) for
+    /// [`World::cut_depths`]: the whole tile's around its centre ray, then its parts' of
+    /// [`PART`] × [`PART`] pixels around theirs, row by row ([`part_of`]).
+    fn primary_pencils(&self, tile: Tile, blocks: &[(u32, u32)], rays: &[Ray]) -> Vec<Pencil> {
+        let (x0, y0) = (f64::from(tile.x), f64::from(tile.y));
+        let centre = |px: u32, py: u32, w: u32, h: u32| {
+            let (u0, v0) = (x0 + f64::from(px), y0 + f64::from(py));
+            let (u1, v1) = (
+                x0 + f64::from((px + w).min(tile.w)),
+                y0 + f64::from((py + h).min(tile.h)),
+            );
+            Pencil::of(self.camera.ray(0.5 * (u0 + u1), 0.5 * (v0 + v1)))
+        };
+        let across = tile.w.div_ceil(PART);
+        let parts = across * tile.h.div_ceil(PART);
+        let mut pencils: Vec<Pencil> = std::iter::once(centre(0, 0, tile.w, tile.h))
+            .chain((0..parts).map(|j| centre((j % across) * PART, (j / across) * PART, PART, PART)))
+            .collect();
+        for (&(bx, by), ray) in blocks.iter().zip(rays) {
+            pencils[0].take(ray);
+            pencils[1 + part_of(tile, bx, by)].take(ray);
+        }
+        pencils
+    }
+
+    /// The blocks of `step` × `step` pixels of `tile` (their corners, relative to the tile's,
+    /// row by row) and the primary ray of each, through its centre.
+    fn tile_rays(&self, tile: Tile, step: u32) -> (Vec<(u32, u32)>, Vec<Ray>) {
+        let blocks: Vec<(u32, u32)> = (0..tile.h)
+            .step_by(step as usize)
+            .flat_map(|by| (0..tile.w).step_by(step as usize).map(move |bx| (bx, by)))
+            .collect();
+        let rays = blocks
+            .iter()
+            .map(|&(bx, by)| {
+                let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
+                let cx = f64::from(tile.x + bx) + 0.5 * f64::from(bw);
+                let cy = f64::from(tile.y + by) + 0.5 * f64::from(bh);
+                self.camera.ray(cx, cy)
+            })
+            .collect();
+        (blocks, rays)
+    }
+
     /// Renders one tile at full resolution, or with one sample per `step × step` block (the
     /// sample at the block's centre fills the block) for a quick progressive pass.
     ///
     /// The tile's primary rays are traced first, with only the atoms their cone may meet
-    /// ([`World::focus`]), a miss filling its block at once; then the hits' shadow rays, with
-    /// only the atoms that the cone of the shadow rays towards each light may meet.
+    /// ([`World::focus`]) and within the depths their slabs' enclosures leave — the tile's and
+    /// its parts' —, a miss filling its block at once; then the hits' shadow rays, with only the
+    /// atoms that the cone of the shadow rays towards each light may meet.
     pub fn render_tile(
         &self,
         tile: Tile,
@@ -266,15 +322,16 @@ impl Renderer {
         let step = step.max(1);
         let mut c = Counters::default();
         let mut scratch = Scratch::default();
+        let (blocks, rays) = self.tile_rays(tile, step);
         let (x0, y0) = (f64::from(tile.x), f64::from(tile.y));
         let cone = self
             .camera
             .cone(x0, y0, x0 + f64::from(tile.w), y0 + f64::from(tile.h));
         self.world.focus(cone.as_slice(), &mut scratch);
-        let blocks: Vec<(u32, u32)> = (0..tile.h)
-            .step_by(step as usize)
-            .flat_map(|by| (0..tile.w).step_by(step as usize).map(move |bx| (bx, by)))
-            .collect();
+        if self.world.may_cut_depths(&scratch, 0) {
+            let pencils = self.primary_pencils(tile, &blocks, &rays);
+            self.world.cut_depths(0, &pencils, &mut scratch, &mut c);
+        }
         let mut pixels = vec![Pixel::background(self.background); (tile.w * tile.h) as usize];
         // Fills block `k` with `p`.
         let fill = |pixels: &mut [Pixel], k: usize, p: Pixel| {
@@ -290,10 +347,8 @@ impl Renderer {
             if bx == 0 && cancel.load(Ordering::Relaxed) {
                 return Err(Cancelled);
             }
-            let (bw, bh) = (step.min(tile.w - bx), step.min(tile.h - by));
-            let cx = f64::from(tile.x + bx) + 0.5 * f64::from(bw);
-            let cy = f64::from(tile.y + by) + 0.5 * f64::from(bh);
-            let primary = self.primary(cx, cy, &mut c, &mut scratch);
+            scratch.set_part(Some(part_of(tile, bx, by)));
+            let primary = self.primary(&rays[k], &mut c, &mut scratch);
             if primary.hit.is_some() {
                 hits.push((k, primary));
             } else if primary.enclosures > 0 {
@@ -305,6 +360,7 @@ impl Renderer {
         } else {
             Vec::new()
         };
+        scratch.set_part(None);
         self.world.focus(&shadow_cones, &mut scratch);
         for (k, primary) in &hits {
             if cancel.load(Ordering::Relaxed) {
@@ -385,6 +441,106 @@ mod tests {
 
     fn grid_scene() -> Scene {
         crate::test_scenes::bundled("grid64")
+    }
+
+    /// The primary rays of every tile at 96² of each bundled scene whose depths the slabs
+    /// cut, their tiles' bundles made as `render_tile` makes them: each ray's first hit, found
+    /// by the certified reference (the generic enclosure over the whole ray, with neither
+    /// cones nor slabs), lies within the depths its tile or its part keeps for the object hit
+    /// (up to the refinement's resolution); a ray traced with the bundle finds the hit it finds
+    /// without it, also when told the wrong part (whose pencil does not hold it); and the rays
+    /// take fewer enclosures with the cut depths (fails where nothing is cut; the slabs' own
+    /// are more than they spare on `blinn-molecule` at this size).
+    #[test]
+    fn a_tiles_kept_depths_hold_every_hit_of_its_rays() {
+        for name in ["soft-objects", "pov-blob", "blinn-molecule", "default"] {
+            let scene = crate::test_scenes::bundled(name);
+            let options = RenderOptions {
+                width: 96,
+                height: 96,
+                solver: SolverKind::Interval,
+                shadows: false,
+                threads: Some(1),
+                work_cap: RenderOptions::DEFAULT_WORK_CAP,
+            };
+            let renderer = Renderer::new(&scene, options);
+            let reference = Renderer::new(
+                &scene,
+                RenderOptions {
+                    solver: SolverKind::Reference,
+                    ..options
+                },
+            );
+            let range = Interval::new(0.0, f64::INFINITY).unwrap();
+            let (mut cut, mut slabs_taken, mut uncut, mut hits, mut narrowed) = (0, 0, 0, 0, 0);
+            for tile in renderer.tiles() {
+                let (blocks, rays) = renderer.tile_rays(tile, 1);
+                let (x0, y0) = (f64::from(tile.x), f64::from(tile.y));
+                let (x1, y1) = (x0 + f64::from(tile.w), y0 + f64::from(tile.h));
+                let cone = renderer.camera.cone(x0, y0, x1, y1).unwrap();
+                let (mut with, mut plain) = (Scratch::default(), Scratch::default());
+                renderer.world.focus(&[cone], &mut with);
+                renderer.world.focus(&[cone], &mut plain);
+                let pencils = renderer.primary_pencils(tile, &blocks, &rays);
+                let mut slabs = Counters::default();
+                renderer
+                    .world
+                    .cut_depths(0, &pencils, &mut with, &mut slabs);
+                slabs_taken += slabs.slab_enclosures;
+                for (k, (&(bx, by), ray)) in blocks.iter().zip(&rays).enumerate() {
+                    let part = part_of(tile, bx, by);
+                    let truth = reference.world.trace(
+                        reference.solver.as_ref(),
+                        ray,
+                        range,
+                        Query::First,
+                        &mut Counters::default(),
+                        &mut Scratch::default(),
+                    );
+                    with.set_part(Some(part));
+                    if let Some(h) = truth {
+                        hits += 1;
+                        let kept = with.kept_depths(ray, h.object);
+                        let slack = 1e-6 * renderer.world.scale();
+                        assert!(
+                            kept.lo() - slack <= h.t && h.t <= kept.hi() + slack,
+                            "{name}: {h:?} outside {kept} ({tile:?}, ray {k})"
+                        );
+                        narrowed += usize::from(kept != Interval::ENTIRE);
+                    }
+                    let mut counted = [Counters::default(), Counters::default()];
+                    let trace = |s: &mut Scratch, c: &mut Counters| {
+                        renderer.world.trace(
+                            renderer.solver.as_ref(),
+                            ray,
+                            range,
+                            Query::First,
+                            c,
+                            s,
+                        )
+                    };
+                    let a = trace(&mut with, &mut counted[0]);
+                    let b = trace(&mut plain, &mut counted[1]);
+                    // Told a part that is not its own (the tile's other parts' pencils do
+                    // not hold it: the whole tile's does).
+                    with.set_part(Some(part + 1));
+                    let wrong = trace(&mut with, &mut Counters::default());
+                    for found in [a, wrong] {
+                        assert_eq!(found.is_some(), b.is_some(), "{name}: {tile:?}, ray {k}");
+                        if let (Some(x), Some(y)) = (found, b) {
+                            assert!((x.t - y.t).abs() < 1e-9, "{name}: {x:?} {y:?}");
+                        }
+                    }
+                    cut += counted[0].enclosures;
+                    uncut += counted[1].enclosures;
+                }
+            }
+            assert!(
+                hits > 500 && narrowed > hits / 2 && cut < uncut,
+                "{name}: {hits} hits, {narrowed} with depths cut; {cut} enclosures with the \
+                 cut depths (and {slabs_taken} of slabs) against {uncut}"
+            );
+        }
     }
 
     /// A tile rendered at full resolution and in coarse passes (blocks of 3 and 4, which do

@@ -2,6 +2,7 @@
 //! resolved once, and the one routine that finds where a ray first meets any object.
 
 use crate::counters::Counters;
+use crate::depth_cull;
 use crate::solver::{EndMemo, Query, Solver, SolverKind};
 use glam::DVec3;
 use gse_core::ball_tree::{BallTree, Gathered};
@@ -10,7 +11,7 @@ use gse_core::bounds::merge_sorted;
 use gse_core::cell_sums::CellSums;
 use gse_core::engine::LeftOut;
 use gse_core::scene::{Material, Scene};
-use gse_core::{AnyField, Ball, Bounds, Field, Ray, RootFn};
+use gse_core::{AnyField, Ball, Bounds, Field, Pencil, Ray, RootFn};
 use gse_interval::Interval;
 
 /// Where an object's surface is searched.
@@ -90,6 +91,15 @@ pub struct WorldObject {
 }
 
 impl WorldObject {
+    /// Whether its depths along a bundle of rays are cut by its slabs' enclosures
+    /// ([`World::cut_depths`]): where its root function has them, but not for a cell-bounded
+    /// model, whose rays search with their cells' few terms each — enclosing all of its terms
+    /// over slabs costs more than the rays it would spare.
+    fn cuts_depths(&self) -> bool {
+        self.root.encloses_slabs()
+            && !matches!(&self.region, Region::Proven(b) if b.cell_sums().is_some())
+    }
+
     /// The surface colour at `x`: the material's, or — coloured by element — its atoms' colours
     /// blended by how much of the field each makes at `x` (only atoms that add to it; the
     /// material's where none does), so that colours meet without seams where atoms fuse.
@@ -149,6 +159,36 @@ pub struct Scratch {
     /// next such ray's search looks there first ([`Solver::find`]'s guess). A tile's primary
     /// rays are traced in order across it, so that is mostly the neighbour's hit.
     guesses: Vec<Option<f64>>,
+    /// Which part of the bundle being traced the next rays belong to ([`World::cut_depths`]).
+    part: Option<usize>,
+}
+
+impl Scratch {
+    /// Which of bundle `k`'s pencils cuts `ray`'s depths: its part's, where [`Scratch::set_part`]
+    /// named one whose pencil holds it, else the whole bundle's where that holds it.
+    fn cull_of(&self, k: usize, ray: &Ray) -> Option<usize> {
+        let culls = &self.focus[k].culls;
+        let part = self.part.map(|j| j + 1).filter(|&j| j < culls.len());
+        part.filter(|&j| culls[j].0.holds(ray))
+            .or_else(|| culls.first().filter(|c| c.0.holds(ray)).map(|_| 0))
+    }
+
+    /// The depths t ≥ 0 the bundles set on this scratch keep for `ray` and `object` (the
+    /// whole line where none cuts them), as [`World::trace`] takes them.
+    #[cfg(test)]
+    pub(crate) fn kept_depths(&self, ray: &Ray, object: usize) -> Interval {
+        self.focus
+            .iter()
+            .position(|f| f.cone.holds(ray))
+            .and_then(|k| Some(self.focus[k].culls[self.cull_of(k, ray)?].1[object]))
+            .unwrap_or(Interval::ENTIRE)
+    }
+
+    /// Says which part of its bundle ([`World::cut_depths`]) the rays traced next belong to, or
+    /// none. Only a hint: a ray that part's pencil does not hold is traced as any other.
+    pub fn set_part(&mut self, part: Option<usize>) {
+        self.part = part;
+    }
 }
 
 /// How many cell groups' restricted sums [`GroupSums`] keeps per object. On `grid64`'s
@@ -198,6 +238,10 @@ impl GroupSums {
 struct Focus {
     cone: Cone,
     among: Vec<Option<Gathered>>,
+    /// The bundle's pencil, then its parts', each with the depths t ≥ 0, per object, where a
+    /// ray it holds may meet the object's surface ([`World::cut_depths`]); none where no
+    /// object's depths were cut.
+    culls: Vec<(Pencil, Vec<Interval>)>,
     /// Per object, whether a ray the cone holds cannot meet its surface: it has no ball its
     /// rays may meet, or none of its atoms' surface balls ([`RootFn::misses_surface_in`]), so
     /// the object's trace below would find nothing to search.
@@ -318,10 +362,121 @@ impl World {
             Focus {
                 cone,
                 among,
+                culls: Vec::new(),
                 misses,
                 meets_nothing,
             }
         }));
+    }
+
+    /// Whether [`World::cut_depths`] may cut the depths of some object for the rays of
+    /// `scratch`'s bundle `k` (set by [`World::focus`]): one that its cone meets, whose root
+    /// function encloses slabs, not cell-bounded. Where none is, a bundle's pencils need not
+    /// be made.
+    pub fn may_cut_depths(&self, scratch: &Scratch, k: usize) -> bool {
+        scratch.focus.get(k).is_some_and(|f| {
+            self.objects
+                .iter()
+                .zip(&f.misses)
+                .any(|(o, &missed)| !missed && o.cuts_depths())
+        })
+    }
+
+    /// Cuts, for the rays of `scratch`'s bundle `k` that `pencils[0]` holds — or one of the
+    /// pencils after it, the bundle's parts (a tile's blocks of pixels), where
+    /// [`Scratch::set_part`] names it — each object's depths to those where its frustum slabs'
+    /// enclosures may hold 0 ([`crate::depth_cull`]), each part's within the whole's. Those
+    /// enclosures count in `c`. A ray no pencil holds keeps its depths.
+    pub fn cut_depths(
+        &self,
+        k: usize,
+        pencils: &[Pencil],
+        scratch: &mut Scratch,
+        c: &mut Counters,
+    ) {
+        let Some(f) = scratch.focus.get(k) else {
+            return;
+        };
+        let mut culls: Vec<(Pencil, Vec<Interval>)> =
+            pencils.iter().map(|&p| (p, Vec::new())).collect();
+        for (i, g) in f.among.iter().enumerate() {
+            let open = if f.misses[i] {
+                vec![Interval::ENTIRE; pencils.len()]
+            } else {
+                self.open_depths(i, g.as_ref(), pencils, c)
+            };
+            for (cull, open) in culls.iter_mut().zip(open) {
+                cull.1.push(open);
+            }
+        }
+        if culls
+            .iter()
+            .all(|(_, open)| open.iter().all(|&o| o == Interval::ENTIRE))
+        {
+            culls.clear();
+        }
+        scratch.focus[k].culls = culls;
+    }
+
+    /// The depths where a ray each of `pencils` holds may meet object `i`'s surface
+    /// ([`depth_cull::open_depths`]), the first pencil's (the whole bundle's) first and each
+    /// other's within those, enclosed with the atoms `among` the bundle gathered for an object
+    /// of compact terms (every other is 0 on the bundle's rays), or none left out for depth;
+    /// else the whole line.
+    fn open_depths(
+        &self,
+        i: usize,
+        among: Option<&Gathered>,
+        pencils: &[Pencil],
+        c: &mut Counters,
+    ) -> Vec<Interval> {
+        let o = &self.objects[i];
+        let uncut = vec![Interval::ENTIRE; pencils.len()];
+        if !o.cuts_depths() {
+            return uncut;
+        }
+        // Gathered balls stand for all only where none was left out for depth; and a slab's
+        // enclosure takes every one, so where they are many it costs more than the rays'
+        // searches, which take the few a piece of a ray meets.
+        if among.is_some_and(|g| !g.is_complete() || g.tree.len() > CUT_AMONG) {
+            return uncut;
+        }
+        // The balls that hold the surface, as few as the bundle's cone lets: the gathered
+        // atoms' surface balls, the gathered balls of a region, or the region's enclosing one.
+        let region = [o.region.enclosing_ball()];
+        let gathered = among.map_or(&region[..], |g| g.tree.balls());
+        let balls: Vec<Ball> = gathered
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &b)| match among {
+                Some(g) if o.root.is_local() => o.root.surface_ball(g.tree.indices()[k], b),
+                _ => Some(b),
+            })
+            .collect();
+        let restricted = match among {
+            // Every atom gathered (a small molecule's every tile): the whole root function.
+            Some(g) if o.root.is_local() && g.tree.len() < o.root.centres().len() => {
+                let mut active = g.tree.indices().to_vec();
+                active.sort_unstable();
+                Some(o.root.restricted_leaving(&active, o.root.left_out()))
+            }
+            _ => None,
+        };
+        let root = restricted.as_ref().unwrap_or(&o.root);
+        let mut open = Vec::with_capacity(pencils.len());
+        for (k, pencil) in pencils.iter().enumerate() {
+            if !pencil.is_finite() {
+                open.push(Interval::ENTIRE);
+                continue;
+            }
+            let within = open
+                .first()
+                .copied()
+                .filter(|_| k > 0)
+                .unwrap_or(Interval::ENTIRE);
+            open.push(depth_cull::open_depths(root, &balls, pencil, within, c));
+        }
+        open
     }
 
     /// The nearest hit along `ray` with t in `range` (First), or any hit (Any).
@@ -349,13 +504,23 @@ impl World {
         if focus.is_some_and(|k| scratch.focus[k].meets_nothing) {
             return None;
         }
+        // The bundle's culled depths hold for its pencil's rays, at t ≥ 0.
+        let culled = focus
+            .filter(|_| range.lo() >= 0.0)
+            .and_then(|k| scratch.cull_of(k, ray).map(|j| (k, j)));
         for (i, o) in self.objects.iter().enumerate() {
             if focus.is_some_and(|k| scratch.focus[k].misses[i]) {
                 continue;
             }
-            let limit = best.map_or(range, |h| {
+            let mut limit = best.map_or(range, |h| {
                 range.intersection(Interval::new(range.lo(), h.t).unwrap_or(range))
             });
+            if let Some((k, j)) = culled {
+                limit = limit.intersection(scratch.focus[k].culls[j].1[i]);
+                if limit.is_empty() {
+                    continue;
+                }
+            }
             // Where the ray's cone gathered this object's atoms: up to where the gathered
             // atoms are all it can meet, with them; beyond, with the whole hierarchy.
             let gathered = focus.and_then(|k| {
@@ -491,6 +656,11 @@ fn split_at(range: Interval, t: f64) -> (Interval, Interval) {
         )
     }
 }
+
+/// The most balls a bundle's cone may have gathered for an object whose depths it cuts
+/// ([`World::cut_depths`]): 1HVR at 256², whose tiles gather up to 400 atoms, took 1,152 →
+/// 1,357 M instructions with no limit.
+const CUT_AMONG: usize = 64;
 
 /// About how many of an object's atoms a tile's cone gathers, front to back: as many as one
 /// flat leaf takes (see `gse_core::ball_tree`); a ray that passes them all searches on through
@@ -728,6 +898,66 @@ fn trace_pieces(
 mod tests {
     use super::*;
 
+    /// `world.trace` of `ray` with a scratch of its own (no bundles set), and its counters.
+    fn trace_alone(
+        world: &World,
+        solver: &dyn Solver,
+        ray: &Ray,
+        range: Interval,
+        query: Query,
+    ) -> (Option<Hit>, Counters) {
+        let mut c = Counters::default();
+        let hit = world.trace(solver, ray, range, query, &mut c, &mut Scratch::default());
+        (hit, c)
+    }
+
+    /// Rays from points all over each of four scenes' objects (the cell-bounded `grid64` and
+    /// `random1000`, whose cells' sums leave terms out within a bound, as well as `default` and
+    /// `soft-objects`), towards their lights and across them: an "any" search finds a root
+    /// exactly where a "first" one does. Its sign probes see point enclosures that a
+    /// left-out bound widens; taking a sign they do not certify (the midpoint's) makes it
+    /// report roots that are not there.
+    #[test]
+    fn any_search_finds_a_root_where_the_first_search_does() {
+        let solver = crate::solver::IntervalSolver::new(1e-7, 1_000_000);
+        let mut rng = gse_core::rng::SplitMix64::new(23);
+        let (mut met, mut probed) = (0, 0);
+        for name in ["grid64", "random1000", "default", "soft-objects"] {
+            let scene = crate::test_scenes::bundled(name);
+            let world = World::new(&scene);
+            let extent = world.extent();
+            for k in 0..4000 {
+                // From a random point of the extent towards another, a light or any point.
+                let unit = |rng: &mut gse_core::rng::SplitMix64| {
+                    DVec3::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    )
+                };
+                let from = extent.centre + unit(&mut rng) * extent.radius;
+                let to = match scene.lights.get(k % 3) {
+                    Some(light) => match light.kind() {
+                        gse_core::scene::LightKind::Point(p) => p,
+                        gse_core::scene::LightKind::Directional(d) => from + d,
+                    },
+                    None => extent.centre + unit(&mut rng) * extent.radius,
+                };
+                let ray = Ray::new(from, (to - from).normalize_or(DVec3::X));
+                let range = Interval::new(0.0, 2.0 * extent.radius).unwrap();
+                let (first, _) = trace_alone(&world, &solver, &ray, range, Query::First);
+                let (any, any_c) = trace_alone(&world, &solver, &ray, range, Query::Any);
+                assert_eq!(first.is_some(), any.is_some(), "{name}, ray {k}: {ray:?}");
+                met += usize::from(first.is_some());
+                probed += usize::from(any_c.sign_probes > 0);
+            }
+        }
+        assert!(
+            met > 1000 && probed > 600,
+            "{met} rays met a surface, {probed} probed"
+        );
+    }
+
     /// `blinn-molecule`'s rays, every one of whose pieces has all five atoms (their cut-off
     /// balls are wide): traced piece by piece — the first piece taking the rest of the ray —
     /// each finds the hit the whole sum's search of the whole ray finds, from outside and from
@@ -813,15 +1043,7 @@ mod tests {
                     let ray = Ray::new(eye, d);
                     assert!(cone.holds(&ray));
                     held += 1;
-                    let mut c = Counters::default();
-                    let plain = world.trace(
-                        &solver,
-                        &ray,
-                        range,
-                        Query::First,
-                        &mut c,
-                        &mut Scratch::default(),
-                    );
+                    let (plain, mut c) = trace_alone(&world, &solver, &ray, range, Query::First);
                     let through =
                         world.trace(&solver, &ray, range, Query::First, &mut c, &mut focused);
                     // The same hit, up to the refinement's resolution (the focused scratch's

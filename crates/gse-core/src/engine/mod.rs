@@ -34,8 +34,7 @@
 //! [`RootFn::reference`] is the independent second opinion: F itself in the generic
 //! `Dual<Interval>` enclosure, sharing no code with the engine.
 
-#[cfg(test)]
-mod dd;
+pub mod dd;
 pub mod exp;
 mod gse_sum;
 pub mod shape;
@@ -50,7 +49,7 @@ mod wide_lanes;
 pub use gse_sum::GseSum;
 pub use shape::{Arg, LANES, LaneRanges, Lanes, Span, TermShape};
 pub use shapes::{BlinnTerm, InversePower, Linear, PovBlobTerm, WyvillTerm};
-pub use slab::FrustumSlab;
+pub use slab::{FrustumSlab, Pencil};
 pub use sum::{LeftOut, Term, TermSum};
 pub(crate) use sum::{finite_mag, ray_point, sum_interval};
 
@@ -307,6 +306,20 @@ impl RootFn {
         }
     }
 
+    /// For a root function with [`RootFn::local_chords`], the ball within which atom `i`'s
+    /// part of the surface lies, given the atom's own ball `atom` (the union of these holds the
+    /// surface: [`crate::blob_balls`]); `None` where it has none. `atom` for any other.
+    pub fn surface_ball(&self, i: u32, atom: Ball) -> Option<Ball> {
+        let Some(local) = &self.local else {
+            return Some(atom);
+        };
+        match local.search.get(i as usize)? {
+            Search::Nothing => None,
+            Search::Whole => Some(atom),
+            Search::Within(b) => Some(*b),
+        }
+    }
+
     /// Whether `ray` may meet the surface within `range`: false only for a root function with
     /// [`RootFn::local_chords`] whose atoms' surface balls ([`crate::blob_balls`]) the ray
     /// misses there, when those are far smaller than the atoms' balls (else the walk is not
@@ -522,6 +535,11 @@ impl RootFn {
             )),
             Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
         )
+    }
+
+    /// Whether [`RootFn::enclose_slab`] gives enclosures (the engine's one-argument term sums).
+    pub fn encloses_slabs(&self) -> bool {
+        on_term_sum!(&self.kind, _s => true, Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => false)
     }
 
     /// S enclosed over a tile's frustum slab, where the engine handles the family; `None`

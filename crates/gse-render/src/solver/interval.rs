@@ -115,6 +115,9 @@ impl IntervalSolver {
         // decided, and a guess's cut leaves two more parts waiting at the first level.
         let mut stack = [(Interval::EMPTY, 0usize); MAX_DEPTH + 3];
         let mut len = 0;
+        // For `Any` (no refinement), the certified sign of F somewhere on the segment, once
+        // one split point has one: see [`Probe`].
+        let mut probe = refinement.is_none().then_some(Probe::Unknown);
         for part in around(segment, guess).into_iter().rev().flatten() {
             stack[len] = (part, usize::from(part != segment));
             len += 1;
@@ -131,7 +134,7 @@ impl IntervalSolver {
             }
             let mut step = self.decide(field, whole, None, ray, t, refinement, work, c);
             let bottom = t.width() <= isolation.at(t.hi()) || depth >= MAX_DEPTH;
-            if let (Step::Split { open }, Some(whole)) = (&step, whole) {
+            if let (Step::Split { open, .. }, Some(whole)) = (&step, whole) {
                 // Where the restriction's enclosures hold 0 even without its bound's width,
                 // or mostly through their own width, the whole's would too: split without
                 // asking it, except at the bottom, where only the whole may report a
@@ -145,11 +148,11 @@ impl IntervalSolver {
             if whole.is_some() {
                 c.term_visits += field.centres().len() as u64;
             }
-            match step {
+            let straddles = match step {
                 Step::Empty => continue,
                 Step::Root(root) => return Some(root),
-                Step::Split { .. } => {}
-            }
+                Step::Split { straddles, .. } => straddles,
+            };
             if bottom {
                 return Some(Root {
                     t: t.mid(),
@@ -157,6 +160,11 @@ impl IntervalSolver {
                 });
             }
             let (near, far) = split(t, isolation.at(0.0));
+            if let Some(probe) = probe.as_mut().filter(|_| straddles)
+                && let Some(root) = probe.at(field, ray, near.hi(), work, c)
+            {
+                return Some(root);
+            }
             stack[len] = (far, depth + 1);
             stack[len + 1] = (near, depth + 1);
             len += 2;
@@ -192,7 +200,12 @@ impl IntervalSolver {
             match self.monotone(field, (whole, near), ray, t, e.ends, refinement, work, c) {
                 Ends::Root(root) => return Step::Root(root),
                 Ends::None => return Step::Empty,
-                Ends::Undecided => return Step::Split { open: false },
+                Ends::Undecided => {
+                    return Step::Split {
+                        open: false,
+                        straddles: straddles(e.f),
+                    };
+                }
             }
         }
         // Whether the whole sum would decide nothing either: F and F' would hold 0 with the
@@ -206,7 +219,10 @@ impl IntervalSolver {
                 && e.df.hi() - wd > 0.0;
             held || (w < BOUND_SHARE * e.f.width() && wd < BOUND_SHARE * e.df.width())
         });
-        Step::Split { open }
+        Step::Split {
+            open,
+            straddles: straddles(e.f),
+        }
     }
 
     /// On a segment where F is monotone: the root, if the ends' signs differ. The ends' values
@@ -316,6 +332,71 @@ impl IntervalSolver {
 /// at the bottom it is asked always.
 const BOUND_SHARE: f64 = 0.5;
 
+/// Whether F's enclosure over a segment reaches well to both sides of 0 — at least
+/// [`PROBE_SHARE`] of its width each way — so that a point inside may have either sign.
+fn straddles(f: Interval) -> bool {
+    let w = f.width();
+    !f.is_empty() && -f.lo() >= PROBE_SHARE * w && f.hi() >= PROBE_SHARE * w
+}
+
+/// The share of an enclosure's width that must lie on each side of 0 for an "any" search to
+/// probe the segment's split point ([`Probe`]). Enclosures that barely reach across 0 are
+/// mostly of segments near a surface the ray passes by, whose points all have one sign; a
+/// probe there is a point enclosure spent for nothing. Instructions at 256² (0 / 0.1 / 0.25 /
+/// 0.35 / 0.45): `soft-objects` 511.1 / 509.3 / 508.1 / 506.9 / 518.3 M, `pov-blob` 432.3 /
+/// 428.4 / 425.0 / 423.0 / 423.2 M, `blinn-molecule` 552.6 / 549.2 / 546.7 / 546.6 /
+/// 550.0 M, `fig5-bumps` 715.7 / 712.9 / 707.3 / 705.2 / 709.4 M (without probes 531.8,
+/// 423.2, 551.0 and 707.4 M).
+const PROBE_SHARE: f64 = 1.0 / 3.0;
+
+/// The signs of F an "any" search has seen at the points where it split its segment. Two
+/// certified opposite signs at points of one segment, over which F is continuous, bracket a
+/// root between them (the intermediate value theorem), which is all [`Query::Any`] asks: a
+/// shadow ray through a blocker is answered where a split point first falls inside the blocker,
+/// instead of once the blocker's near side has been isolated in a monotone segment. Each probe
+/// is one point enclosure ([`Counters::sign_probes`]), counted in the search's work.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Probe {
+    /// No split point's sign was certified yet.
+    Unknown,
+    /// The first certified sign, at that parameter.
+    Seen { t: f64, positive: bool },
+}
+
+impl Probe {
+    /// Takes F's sign at `t`: the root bracketed, where it is certified and opposite to the one
+    /// seen before (reported at the nearer of the two points).
+    fn at(
+        &mut self,
+        field: &RootFn,
+        ray: &Ray,
+        t: f64,
+        work: &mut u64,
+        c: &mut Counters,
+    ) -> Option<Root> {
+        *work += 1;
+        c.sign_probes += 1;
+        let e = field.value_enclosure(ray, t);
+        if e.is_empty() || e.contains(0.0) {
+            return None;
+        }
+        let positive = e.lo() > 0.0;
+        match *self {
+            Probe::Unknown => {
+                *self = Probe::Seen { t, positive };
+                None
+            }
+            Probe::Seen {
+                t: seen,
+                positive: p,
+            } => (p != positive).then_some(Root {
+                t: seen.min(t),
+                certified: true,
+            }),
+        }
+    }
+}
+
 /// What one enclosure decides about a segment.
 enum Step {
     /// No root in it.
@@ -326,7 +407,7 @@ enum Step {
     /// width of what it leaves out, or that width is the lesser part of theirs
     /// ([`BOUND_SHARE`]), so the whole sum would decide nothing either (as a rule: it is
     /// asked at the bottom all the same).
-    Split { open: bool },
+    Split { open: bool, straddles: bool },
 }
 
 /// A segment whose end is more than this many times its start is split geometrically: 2⁴⁰,
@@ -488,6 +569,7 @@ impl Solver for IntervalSolver {
 mod tests {
     use super::*;
     use glam::DVec3;
+    use gse_core::engine::LeftOut;
     use gse_core::{AnyField, BumpFn, GravityPoint, GseModel, Ripple, ShapeFamily, ShapeFn};
 
     /// A blob around the origin with a far point and a faint ripple, searched through F's
@@ -539,14 +621,50 @@ mod tests {
         assert!(field.value(ray.at(root.t)).abs() < 1e-6);
     }
 
+    /// A soft object whose second atom, a larger one of negative strength on the first,
+    /// carves it all away: F < 0 everywhere, so no ray has a root. An "any" search with only
+    /// the first atom and a wide bound for the other (the cells' searches are such) sees point
+    /// enclosures at its split points that hold 0 with the first atom's sign at their middle —
+    /// which says "inside" near the centre: a probe that took that sign would report a root.
+    /// It finds none.
+    #[test]
+    fn a_probe_takes_only_certified_signs() {
+        use gse_core::{CompactAtom, SoftObjects};
+        let atoms = vec![
+            CompactAtom::new(DVec3::ZERO, 1.0, 1.0).unwrap(),
+            CompactAtom::new(DVec3::ZERO, 1.5, -1.01).unwrap(),
+        ];
+        // The second atom's falloff is wider and stronger everywhere: F < 0. A low threshold
+        // makes the whole sum's enclosures reach far to both sides of 0, where the search
+        // probes.
+        let whole = RootFn::of(&AnyField::Soft(SoftObjects::new(atoms, 0.05).unwrap()));
+        // Far wider than anything the second atom adds to S (its strength over the
+        // threshold, about 20, and a gradient of at most 2 · 20 · 2.7 / 1.5).
+        let near = whole.restricted_leaving(&[0], Some(LeftOut::constant(-100.0, 100.0, 1e3)));
+        let solver = IntervalSolver::new(1e-7, 1_000_000);
+        let ends = EndMemo::default();
+        let mut probes = 0;
+        for k in 0..100 {
+            let y = -1.0 + 2.0 * f64::from(k) / 99.0;
+            let ray = Ray::new(DVec3::new(-3.0, y, 0.1), DVec3::new(1.0, 0.02, 0.0));
+            let seg = [Interval::new(0.0, 6.0).unwrap()];
+            let mut c = Counters::default();
+            let any = solver.find_near(&near, &whole, &ray, &seg, Query::Any, None, &ends, &mut c);
+            assert!(any.is_none(), "ray {k}: {any:?}");
+            probes += c.sign_probes;
+        }
+        assert!(probes > 100, "{probes} probes");
+    }
+
     /// A shadow ray's `Any` finds a root exactly where `First` does, certified where First's
-    /// is, without refinement steps.
+    /// is, without refinement steps — with sign probes at its split points, which grazing rays
+    /// (whose points near the blob have F about 0) would fool if an uncertain sign were taken.
     #[test]
     fn any_root_is_found_where_the_first_is_and_is_not_refined() {
         let field = blob();
         let solver = IntervalSolver::new(1e-7, 1_000_000);
         let seg = [Interval::new(0.0, 4.0).unwrap()];
-        let mut met = 0;
+        let (mut met, mut probed) = (0, 0);
         for k in 0..200 {
             // Rays across the blob, some missing it, some grazing it.
             let y = -1.2 + 2.4 * f64::from(k) / 199.0;
@@ -569,9 +687,12 @@ mod tests {
                 );
                 assert!(a.t >= 0.0 && a.t <= 4.0, "ray {k}: {a:?}");
             }
+            probed += usize::from(any_c.sign_probes > 0);
         }
-        // Both kinds of ray are asked: about a third of them meet the blob.
+        // Both kinds of ray are asked: about a third of them meet the blob; and the "any"
+        // search probes the points where it splits (fails if it never does).
         assert!(met > 40 && met < 160, "{met} rays met the blob");
+        assert!(probed > 20, "{probed} rays probed");
     }
 
     #[test]
