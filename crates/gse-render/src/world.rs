@@ -94,9 +94,12 @@ impl WorldObject {
     /// Whether its depths along a bundle of rays are cut by its slabs' enclosures
     /// ([`World::cut_depths`]): where its root function has them, but not for a cell-bounded
     /// model, whose rays search with their cells' few terms each — enclosing all of its terms
-    /// over slabs costs more than the rays it would spare.
+    /// over slabs costs more than the rays it would spare — nor for terms of d_max too,
+    /// whose slabs' enclosures are dear and wide (with them `fig5-bumps` took 697.4 → 698.6 M
+    /// instructions at 256², `fig4-shapes` 172.6 → 175.2 M).
     fn cuts_depths(&self) -> bool {
         self.root.encloses_slabs()
+            && !self.root.terms_take_d_max()
             && !matches!(&self.region, Region::Proven(b) if b.cell_sums().is_some())
     }
 

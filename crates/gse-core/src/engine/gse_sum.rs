@@ -44,6 +44,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::shape::{LANES, Lanes, widen};
+use super::slab::FrustumSlab;
 use super::sum::{ArgLanes, EndLanes, LaneAcc, PointValues, RayPoints, Segment, tighten};
 use super::wide::{self, Const, ENTIRE, W, sin_cos};
 use super::wide_lanes::WL;
@@ -635,6 +636,31 @@ impl GseSum {
         };
         ARGS.set((args, ends));
         tighten(self, ray, t, natural)
+    }
+
+    /// Encloses the sum (value only) over a tile's frustum slab, N terms at a time: each
+    /// argument's range from the distances to the slab's axis segment widened by its radius
+    /// (`TermSum::segment_args_ends`), and δ = max_i s_i over the slab within the greatest of
+    /// their lower ends and of their upper ends — the box (s_i × δ) holds every point's
+    /// arguments, over which each term's range is exact (the module docs), as over a segment.
+    #[inline(always)]
+    pub(super) fn enclose_slab_in<const N: usize>(&self, slab: &FrustumSlab) -> Interval {
+        let seg = Segment::of_slab(slab);
+        let (mut args, mut ends) = (Vec::new(), Vec::new());
+        self.points.segment_args_ends(&seg, &mut args, &mut ends);
+        let n = self.points.len();
+        let sh = self.shared(max_value(&args));
+        let mut f = LaneAcc::<N>::default();
+        for k in 0..args.len().div_ceil(N / LANES) {
+            let s = WL::new(
+                side(&args, k, |c| args[c].lo),
+                side(&args, k, |c| args[c].hi),
+            );
+            let phi = side(&args, k, |c| self.points.weight_lanes(c));
+            let (v, _) = self.term_first(phi, s, &sh);
+            f.add_lanes(&v.lo, &v.hi, n - k * N);
+        }
+        f.total().interval(n)
     }
 
     /// The natural enclosure from every term's argument range, N terms at a time (N / LANES

@@ -537,19 +537,26 @@ impl RootFn {
         )
     }
 
-    /// Whether [`RootFn::enclose_slab`] gives enclosures (the engine's one-argument term sums).
-    pub fn encloses_slabs(&self) -> bool {
-        on_term_sum!(&self.kind, _s => true, Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => false)
+    /// Whether its terms are functions of d_max as well as of their own distance
+    /// (`exponential`, `gaussian`, every bump: [`GseSum`]), each enclosure dearer.
+    pub fn terms_take_d_max(&self) -> bool {
+        matches!(self.kind, Kind::Gse(_))
     }
 
-    /// S enclosed over a tile's frustum slab, where the engine handles the family; `None`
-    /// otherwise (as for boxes).
+    /// Whether [`RootFn::enclose_slab`] gives enclosures (the engine's term sums).
+    pub fn encloses_slabs(&self) -> bool {
+        !matches!(self.kind, Kind::Field(_) | Kind::Reference(_))
+    }
+
+    /// S enclosed over a tile's frustum slab, where the engine handles the family (every
+    /// term sum, `GseSum`'s too); `None` for F itself.
     pub fn enclose_slab(&self, slab: &FrustumSlab) -> Option<Interval> {
         on_term_sum!(&self.kind, s => Some(simd::widest(
                 #[inline(always)]
                 || s.enclose_slab(slab),
             )),
-            Kind::Gse(_) | Kind::Field(_) | Kind::Reference(_) => None,
+            Kind::Gse(s) => Some(on_gse_lanes!(s, N => s.enclose_slab_in::<N>(slab))),
+            Kind::Field(_) | Kind::Reference(_) => None,
         )
     }
 

@@ -310,6 +310,14 @@ impl Segment<'_> {
             radius: 0.0,
         }
     }
+
+    /// The region of a tile's frustum slab: its axis segment, reaching its radius around.
+    pub(super) fn of_slab(slab: &FrustumSlab) -> Segment<'_> {
+        Segment {
+            radius: slab.radius,
+            ..Segment::new(&slab.axis, slab.t)
+        }
+    }
 }
 
 /// A running sum of ranges with the magnitude its rounding is bounded by.
@@ -1114,8 +1122,7 @@ impl<S: TermShape> TermSum<S> {
     // Inlined into the caller's vector copy (`simd.rs`), whose FMA the engine's exp needs.
     #[inline(always)]
     pub fn enclose_slab(&self, slab: &FrustumSlab) -> Interval {
-        let mut seg = Segment::new(&slab.axis, slab.t);
-        seg.radius = slab.radius;
+        let seg = Segment::of_slab(slab);
         let [f] = self.values_from(
             |i| {
                 let r = self.segment_arg(i, &seg);
