@@ -84,7 +84,7 @@ pub struct Tile {
 pub const TILE: u32 = 16;
 
 /// The side in pixels of the parts of a tile whose primary rays' depths are cut apart
-/// ([`Bundle::parts`]).
+/// ([`World::cut_depths`]).
 const PART: u32 = 8;
 
 /// The part of `tile` that holds its pixel (`bx`, `by`), row by row.
@@ -287,6 +287,13 @@ impl Renderer {
         pencils
     }
 
+    /// The cone of `tile`'s primary rays.
+    fn tile_cone(&self, tile: Tile) -> Option<Cone> {
+        let (x0, y0) = (f64::from(tile.x), f64::from(tile.y));
+        self.camera
+            .cone(x0, y0, x0 + f64::from(tile.w), y0 + f64::from(tile.h))
+    }
+
     /// The blocks of `step` × `step` pixels of `tile` (their corners, relative to the tile's,
     /// row by row) and the primary ray of each, through its centre.
     fn tile_rays(&self, tile: Tile, step: u32) -> (Vec<(u32, u32)>, Vec<Ray>) {
@@ -323,11 +330,8 @@ impl Renderer {
         let mut c = Counters::default();
         let mut scratch = Scratch::default();
         let (blocks, rays) = self.tile_rays(tile, step);
-        let (x0, y0) = (f64::from(tile.x), f64::from(tile.y));
-        let cone = self
-            .camera
-            .cone(x0, y0, x0 + f64::from(tile.w), y0 + f64::from(tile.h));
-        self.world.focus(cone.as_slice(), &mut scratch);
+        self.world
+            .focus(self.tile_cone(tile).as_slice(), &mut scratch);
         if self.world.may_cut_depths(&scratch, 0) {
             let pencils = self.primary_pencils(tile, &blocks, &rays);
             self.world.cut_depths(0, &pencils, &mut scratch, &mut c);
@@ -444,7 +448,7 @@ mod tests {
     }
 
     /// The primary rays of every tile at 96² of each bundled scene whose depths the slabs
-    /// cut, their tiles' bundles made as `render_tile` makes them: each ray's first hit, found
+    /// cut, their tiles' cones and pencils made as `render_tile` makes them: each ray's first hit, found
     /// by the certified reference (the generic enclosure over the whole ray, with neither
     /// cones nor slabs), lies within the depths its tile or its part keeps for the object hit
     /// (up to the refinement's resolution); a ray traced with the bundle finds the hit it finds
@@ -475,9 +479,7 @@ mod tests {
             let (mut cut, mut slabs_taken, mut uncut, mut hits, mut narrowed) = (0, 0, 0, 0, 0);
             for tile in renderer.tiles() {
                 let (blocks, rays) = renderer.tile_rays(tile, 1);
-                let (x0, y0) = (f64::from(tile.x), f64::from(tile.y));
-                let (x1, y1) = (x0 + f64::from(tile.w), y0 + f64::from(tile.h));
-                let cone = renderer.camera.cone(x0, y0, x1, y1).unwrap();
+                let cone = renderer.tile_cone(tile).unwrap();
                 let (mut with, mut plain) = (Scratch::default(), Scratch::default());
                 renderer.world.focus(&[cone], &mut with);
                 renderer.world.focus(&[cone], &mut plain);
